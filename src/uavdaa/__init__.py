@@ -1,0 +1,53 @@
+"""uavdaa: UAV detect and avoid with the probabilistic-geometric DGC law.
+
+Implements Lee, Shin and Tsourdos, "A Probabilistic-Geometric Approach for UAV Detection and
+Avoidance Systems", with the reading fixed in docs/algorithm.md. The maths layer (geometry, risk,
+guidance, kinematics) is pure NumPy/Numba; the simulator, scenarios, experiments and figures build
+on it.
+"""
+from uavdaa.risk import (
+    collision_probability,
+    collision_probability_isotropic,
+    miss_distance,
+    protected_radius,
+)
+from uavdaa.geometry import arc_union, arc_component, wrap_angle, signed_distance
+from uavdaa.guidance import (
+    DGC,
+    Command,
+    DGCRecord,
+    GuidanceLaw,
+    OwnState,
+    Perception,
+    PolygonSet,
+    blocked_headings,
+)
+from uavdaa.scenario import Scenario, ScenarioError, load_scenario
+from uavdaa.sim import SimResult, simulate
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "collision_probability",
+    "collision_probability_isotropic",
+    "miss_distance",
+    "protected_radius",
+    "arc_union",
+    "arc_component",
+    "wrap_angle",
+    "signed_distance",
+    "DGC",
+    "Command",
+    "DGCRecord",
+    "GuidanceLaw",
+    "OwnState",
+    "Perception",
+    "PolygonSet",
+    "blocked_headings",
+    "Scenario",
+    "ScenarioError",
+    "load_scenario",
+    "SimResult",
+    "simulate",
+    "__version__",
+]

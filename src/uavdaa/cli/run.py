@@ -1,0 +1,88 @@
+"""Fly one scenario (a built-in name or a file) and print its metrics."""
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+
+def add_arguments(p):
+    p.add_argument("scenario", help="built-in name (see 'uavdaa scenarios'), ring:N, or a .json/.yaml file")
+    p.add_argument("--method", help="guidance law of the ownship: dgc, straight, apf, pso, vo, mvp")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default 0)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a field by its path, e.g. parameters.sensor.sigma=20 (repeatable)")
+    p.add_argument("--filter", choices=["lowpass", "lowpass-predict", "kalman", "none"], help="override the sensor filter")
+    p.add_argument("--zones", help="add the zones of a GeoJSON / ED-269 / ED-318 file as obstacles")
+    p.add_argument("--traffic", help="add the traffic of an encounter or track file as scripted intruders")
+    p.add_argument("--plot", metavar="FILE", help="draw Fig. 5 (or Fig. 8 for a fleet) to FILE (.png, .svg, .pdf)")
+    p.add_argument("--decisions", metavar="FILE", help="write the ownship's decision records as JSON lines")
+    p.add_argument("--json", action="store_true", help="print one JSON object of metrics")
+
+
+def _fmt(x, unit=""):
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.2f}{unit}"
+    return f"{x}{unit}"
+
+
+def main(args):
+    from uavdaa.cli.main import UserError
+    from uavdaa.scenario.io import load_scenario
+    from uavdaa.sim import simulate
+
+    if args.seed < 0:
+        raise UserError(f"--seed: must be non-negative, got {args.seed}")
+    sc = load_scenario(args.scenario, overrides=args.overrides)
+    if args.zones or args.traffic:
+        from uavdaa.scenario.combine import add_traffic, add_zones
+
+        if args.zones:
+            sc = add_zones(sc, args.zones)
+        if args.traffic:
+            sc = add_traffic(sc, args.traffic)
+    if args.method:
+        from uavdaa.guidance.registry import law_class
+
+        law_class(args.method)
+    for path in (args.plot, args.decisions):
+        if path:
+            _check_writable(path)
+    res = simulate(sc, method=args.method, seed=args.seed, filter=args.filter)
+    m = res.metrics()
+    if args.plot:
+        from uavdaa.viz.figures import plot_run
+
+        plot_run(res, args.plot)
+    if args.decisions:
+        from uavdaa.experiments.store import atomic_write_text
+
+        lines = [json.dumps(r.to_dict()) for r in res.records if hasattr(r, "to_dict")]
+        atomic_write_text(args.decisions, "\n".join(lines) + ("\n" if lines else ""))
+    if args.json:
+        print(json.dumps(m))
+    else:
+        us = 1e6 * m["compute_time_s"] / max(1, m["decisions"])
+        print(f"{sc.name}: {m['method']} seed {m['seed']}")
+        print(f"  arrived {m['arrived']}, flight time {_fmt(m['flight_time_s'], ' s')}, path {_fmt(m['path_length_m'], ' m')} "
+              f"(detour ratio {_fmt(m['detour_ratio'])})")
+        print(f"  min separation {_fmt(m['min_separation_m'], ' m')} (obstacles {_fmt(m['min_separation_obstacles_m'], ' m')}, "
+              f"vehicles {_fmt(m['min_separation_vehicles_m'], ' m')}); fleet {_fmt(m['fleet_min_separation_m'], ' m')}; "
+              f"R0 {sc.parameters.R0:g} m")
+        print(f"  separation lost for {m['time_separation_lost_s']:.1f} s; side switches {m['side_switches']}")
+        print(f"  guidance {m['decisions']} decisions, {us:.1f} us each; {m['steps']} steps")
+    return 0
+
+
+def _check_writable(path):
+    import os
+
+    from uavdaa.cli.main import UserError
+
+    d = os.path.dirname(os.path.abspath(path)) or "."
+    if not os.path.isdir(d):
+        raise UserError(f"{path}: folder {d} does not exist")
+    if not os.access(d, os.W_OK):
+        raise UserError(f"{path}: folder {d} is not writable")

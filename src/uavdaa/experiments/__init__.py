@@ -1,0 +1,1 @@
+"""Campaigns, the paper's experiments, executors and the result store."""

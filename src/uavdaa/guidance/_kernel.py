@@ -1,0 +1,433 @@
+"""Compiled core of the DGC law: blocked heading bands per object and one decision.
+
+Everything here is scalar code on float arrays, compiled with Numba. The maths is documented in
+``docs/algorithm.md`` (equation numbers of the paper and the interpretation note); the Python faces
+are `uavdaa.guidance.blocked.blocked_headings` and `uavdaa.guidance.dgc.DGC`.
+
+Object indexing inside a decision: intruders are objects ``0 .. N-1``, polygons ``N .. N+J-1``.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from uavdaa.geometry.angles import TWO_PI, wrap_scalar
+from uavdaa.geometry.arcs import contains_kernel, union_kernel
+from uavdaa.geometry.polygon import distance_kernel, inside_kernel, segment_nearest
+from uavdaa.risk.probability import _pc_isotropic_scalar
+
+HALF_PI = 0.5 * math.pi
+
+# status codes of a decision
+CLEAR = 0  # waypoint bearing free: u = K W(theta_way - phi)
+RESOLVING = 1  # waypoint bearing blocked: steer to an edge of its component (eq. 12-14)
+ESCAPE = 2  # every heading blocked: escape heading of the nearest object
+INSIDE = 3  # inside a polygon or inside an intruder's protected radius with no way out
+
+NO_SIDE = 0
+LEFT = 1
+RIGHT = -1
+
+
+@numba.njit(cache=True)
+def polygon_band(px, py, xs, ys, R0):
+    """Own headings that bring the straight track within R0 of a polygon (eqs. 7-8).
+
+    Returns ``(start, length, R_lo, R_hi, dist, inside)``: the counter-clockwise arc from the right
+    edge to the left edge, the ranges of the feature points that define the right and left edges,
+    the distance to the polygon and whether the point is inside. The vertex bearings are unwrapped
+    along the boundary, so the arc stays right from inside a concave polygon's hull; points of
+    edges closer than R0 are added as feature points, so the band is conservative inside the buffer.
+    """
+    n = xs.shape[0]
+    dist, _, _ = distance_kernel(px, py, xs, ys)
+    inside = inside_kernel(px, py, xs, ys)
+    if inside:
+        return -math.pi, TWO_PI, dist, dist, -dist, True
+    lo = np.inf
+    hi = -np.inf
+    R_lo = 0.0
+    R_hi = 0.0
+    b_prev = math.atan2(ys[0] - py, xs[0] - px)
+    ub = b_prev
+    for i in range(n):
+        dx = xs[i] - px
+        dy = ys[i] - py
+        R = math.hypot(dx, dy)
+        b = math.atan2(dy, dx)
+        if i > 0:
+            ub += wrap_scalar(b - b_prev)
+            b_prev = b
+        a = HALF_PI
+        if R > R0:
+            a = math.asin(R0 / R)
+        if ub - a < lo:
+            lo = ub - a
+            R_lo = R
+        if ub + a > hi:
+            hi = ub + a
+            R_hi = R
+        j = i + 1 if i + 1 < n else 0
+        d, qx, qy, t = segment_nearest(px, py, xs[i], ys[i], xs[j], ys[j])
+        if d < R0 and t > 0.0 and t < 1.0:
+            bq = math.atan2(qy - py, qx - px)
+            ub += wrap_scalar(bq - b_prev)
+            b_prev = bq
+            if ub - HALF_PI < lo:
+                lo = ub - HALF_PI
+                R_lo = d
+            if ub + HALF_PI > hi:
+                hi = ub + HALF_PI
+                R_hi = d
+    if hi - lo >= TWO_PI:
+        return -math.pi, TWO_PI, R_lo, R_hi, dist, False
+    return wrap_scalar(lo), hi - lo, R_lo, R_hi, dist, False
+
+
+@numba.njit(cache=True)
+def _intersect(a0, la, b0, lb, out_s, out_l):
+    """Intersect two arcs; write up to two pieces into out_s/out_l and return their count."""
+    if la >= TWO_PI:
+        out_s[0] = b0
+        out_l[0] = lb
+        return 1 if lb > 0.0 else 0
+    if lb >= TWO_PI:
+        out_s[0] = a0
+        out_l[0] = la
+        return 1 if la > 0.0 else 0
+    d = (b0 - a0) % TWO_PI
+    if d < 0.0:
+        d += TWO_PI
+    k = 0
+    # B as [d, d + lb] and as [d - 2 pi, d - 2 pi + lb] against A = [0, la]
+    s1 = d
+    e1 = min(d + lb, la)
+    if e1 > s1 + 1e-12:  # pieces of zero length are the apex w = v_i (no relative motion)
+        out_s[k] = wrap_scalar(a0 + s1)
+        out_l[k] = e1 - s1
+        k += 1
+    e2 = min(d - TWO_PI + lb, la)
+    if e2 > 1e-12:
+        out_s[k] = a0
+        out_l[k] = e2
+        k += 1
+    return k
+
+
+@numba.njit(cache=True)
+def intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l):
+    """Own headings whose velocity relative to the intruder points into its collision cone.
+
+    ``(rx, ry)``: intruder position relative to the own ship; ``(vix, viy)``: intruder velocity;
+    ``V``: own speed; ``Rp``: protected radius (eq. 6). The cone of half-angle asin(Rp / R) about the
+    line of sight (eq. 5) is carried into own-heading space exactly: the circle |w| = V against the
+    wedge of apex v_i. Writes 0, 1 or 2 arcs and returns the count (two only when V < |v_i|).
+    Inside Rp every closing heading is blocked.
+    """
+    R = math.hypot(rx, ry)
+    if V <= 0.0:
+        return 0
+    if R <= Rp:
+        if R == 0.0:
+            out_s[0] = -math.pi
+            out_l[0] = TWO_PI
+            return 1
+        beta = math.atan2(ry, rx)
+        k = (vix * rx + viy * ry) / (R * V)
+        if k >= 1.0:
+            return 0
+        if k <= -1.0:
+            out_s[0] = -math.pi
+            out_l[0] = TWO_PI
+            return 1
+        c = math.acos(k)
+        out_s[0] = wrap_scalar(beta - c)
+        out_l[0] = 2.0 * c
+        return 1
+    beta = math.atan2(ry, rx)
+    a = math.asin(Rp / R)
+    bR = beta - a
+    bL = beta + a
+    # half-plane left of the right boundary: sin(theta - bR) >= k1
+    k1 = (math.cos(bR) * viy - math.sin(bR) * vix) / V
+    if k1 > 1.0:
+        return 0
+    if k1 <= -1.0:
+        sA = -math.pi
+        lA = TWO_PI
+    else:
+        s = math.asin(k1)
+        sA = wrap_scalar(bR + s)
+        lA = math.pi - 2.0 * s
+    # half-plane right of the left boundary: sin(theta - bL) <= k2
+    k2 = (math.cos(bL) * viy - math.sin(bL) * vix) / V
+    if k2 < -1.0:
+        return 0
+    if k2 >= 1.0:
+        sB = -math.pi
+        lB = TWO_PI
+    else:
+        s = math.asin(k2)
+        sB = wrap_scalar(bL + math.pi - s)
+        lB = math.pi + 2.0 * s
+    return _intersect(sA, lA, sB, lB, out_s, out_l)
+
+
+@numba.njit(cache=True)
+def _closest_within(rx, ry, wx, wy, T):
+    """Minimum of |r + w t| over t in [0, T]."""
+    w2 = wx * wx + wy * wy
+    t = 0.0
+    if w2 > 0.0:
+        t = -(rx * wx + ry * wy) / w2
+        if t < 0.0:
+            t = 0.0
+        elif t > T:
+            t = T
+    return math.hypot(rx + wx * t, ry + wy * t)
+
+
+@numba.njit(cache=True)
+def miss_distance_scalar(rx, ry, wx, wy):
+    """Eq. (4): closest-approach distance of the relative track if closing, else the range."""
+    R = math.hypot(rx, ry)
+    w2 = wx * wx + wy * wy
+    closing = rx * wx + ry * wy
+    if w2 == 0.0 or closing >= 0.0:
+        return R
+    cross = rx * wy - ry * wx
+    return abs(cross) / math.sqrt(w2)
+
+
+@numba.njit(cache=True)
+def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
+                  int_pos, int_vel, int_s, int_rc, R0, capture_radius):
+    """Bands of all recognised objects (Algorithm 1, lines 1-14).
+
+    Returns arrays over bands (start, length, owner) and over objects (R at the right edge, R at
+    the left edge, band radius, clearance, recognised, P, Rp, blocks-the-waypoint flag).
+    """
+    N = int_pos.shape[0]
+    J = poly_off.shape[0] - 1
+    M = N + J
+    b_s = np.empty(2 * N + J)
+    b_l = np.empty(2 * N + J)
+    b_o = np.empty(2 * N + J, dtype=np.int64)
+    o_Rlo = np.zeros(M)
+    o_Rhi = np.zeros(M)
+    o_Rb = np.zeros(M)
+    o_clear = np.full(M, np.inf)
+    o_rec = np.zeros(M, dtype=np.bool_)
+    o_P = np.zeros(N)
+    o_Rp = np.zeros(N)
+    o_inside = np.zeros(M, dtype=np.bool_)
+    tmp_s = np.empty(2)
+    tmp_l = np.empty(2)
+    theta_way = math.atan2(wy - py, wx - px)
+    R_way = math.hypot(wx - px, wy - py)
+    ux = math.cos(theta_way) * V
+    uy = math.sin(theta_way) * V
+    nb = 0
+    for i in range(N):
+        rx = int_pos[i, 0] - px
+        ry = int_pos[i, 1] - py
+        vix = int_vel[i, 0]
+        viy = int_vel[i, 1]
+        R = math.hypot(rx, ry)
+        if not (R < int_rc):
+            continue
+        o_rec[i] = True
+        # relative velocity of the intruder seen from the own ship holding its current heading
+        wrx = vix - V * math.cos(phi)
+        wry = viy - V * math.sin(phi)
+        rho = miss_distance_scalar(rx, ry, wrx, wry)
+        s = int_s[i]
+        P = _pc_isotropic_scalar(rho, s, R0)
+        Rp = R0 + 3.0 * s * P
+        o_P[i] = P
+        o_Rp[i] = Rp
+        o_Rlo[i] = R
+        o_Rhi[i] = R
+        o_Rb[i] = Rp
+        o_clear[i] = R - Rp
+        o_inside[i] = R <= Rp
+        k = intruder_band(rx, ry, vix, viy, V, Rp, tmp_s, tmp_l)
+        # an intruder whose band holds the waypoint bearing but that is not met before the
+        # waypoint is reached does not block it (interpretation note)
+        blocks = False
+        for q in range(k):
+            if contains_kernel(tmp_s[q], tmp_l[q], theta_way):
+                blocks = True
+        if blocks and V > 0.0:
+            dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
+            if dmin > Rp:
+                k = 0
+        for q in range(k):
+            b_s[nb] = tmp_s[q]
+            b_l[nb] = tmp_l[q]
+            b_o[nb] = i
+            nb += 1
+    for j in range(J):
+        xs = poly_x[poly_off[j]:poly_off[j + 1]]
+        ys = poly_y[poly_off[j]:poly_off[j + 1]]
+        start, length, Rlo, Rhi, dist, inside = polygon_band(px, py, xs, ys, R0)
+        if not (dist < poly_rc[j]) and not inside:
+            continue
+        o = N + j
+        o_rec[o] = True
+        o_Rlo[o] = Rlo
+        o_Rhi[o] = Rhi
+        o_Rb[o] = R0
+        o_clear[o] = dist - R0
+        o_inside[o] = inside or dist <= R0
+        if not inside and R_way + capture_radius < dist - R0:
+            continue
+        b_s[nb] = start
+        b_l[nb] = length
+        b_o[nb] = o
+        nb += 1
+    return (b_s[:nb], b_l[:nb], b_o[:nb], o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside)
+
+
+@numba.njit(cache=True)
+def _escape_heading(px, py, o, N, poly_x, poly_y, poly_off, int_pos):
+    """Heading that increases the clearance of object o fastest."""
+    if o < N:
+        return math.atan2(py - int_pos[o, 1], px - int_pos[o, 0])
+    j = o - N
+    xs = poly_x[poly_off[j]:poly_off[j + 1]]
+    ys = poly_y[poly_off[j]:poly_off[j + 1]]
+    _, qx, qy = distance_kernel(px, py, xs, ys)
+    if inside_kernel(px, py, xs, ys):
+        return math.atan2(qy - py, qx - px)
+    return math.atan2(py - qy, px - qx)
+
+
+# layout of the configuration vector of dgc_decide
+CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE = range(9)
+CFG_SIZE = 9
+
+
+@numba.njit(cache=True)
+def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side):
+    """One DGC decision (Algorithm 1 with eqs. 3-14).
+
+    ``state`` = [x, y, heading, speed, goal_x, goal_y]; ``cfg`` the parameters in the CFG_* layout
+    (r_max 0 for no limit; side rule 0 for eq. 12, 1 for eq. 13).
+
+    Returns ``(u, status, side, owner, theorems, info, arcs_s, arcs_l, arcs_lo, arcs_hi,
+    o_rec, o_P, o_Rp)``. ``info`` holds [theta_way, edge_R, edge_L, target, psi_d, R_d, V_d, gap].
+    ``theorems`` has bit 1 for Theorem 1, bit 2 for Theorem 2, bit 4 for Theorem 3.
+    """
+    px = state[0]
+    py = state[1]
+    phi = state[2]
+    V = state[3]
+    wx = state[4]
+    wy = state[5]
+    R0 = cfg[CFG_R0]
+    K = cfg[CFG_K]
+    hysteresis = cfg[CFG_HYST]
+    edge_margin = cfg[CFG_MARGIN]
+    dt = cfg[CFG_DT]
+    r_max = cfg[CFG_RMAX]
+    side_rule = int(cfg[CFG_SIDE_RULE])
+    N = int_pos.shape[0]
+    (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside) = collect_bands(
+        px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
+        int_pos, int_vel, int_s, cfg[CFG_RC], R0, cfg[CFG_CAPTURE])
+    info = np.full(8, np.nan)
+    theta_way = math.atan2(wy - py, wx - px)
+    info[0] = theta_way
+    m_s, m_l, m_lo, m_hi = union_kernel(b_s, b_l, b_o, b_o, b_s.shape[0])
+    comp = -1
+    for c in range(m_s.shape[0]):
+        if contains_kernel(m_s[c], m_l[c], theta_way):
+            comp = c
+            break
+    if comp < 0:
+        u = K * wrap_scalar(theta_way - phi)
+        if r_max > 0.0:
+            u = min(max(u, -r_max), r_max)
+        info[3] = theta_way
+        info[4] = wrap_scalar(theta_way - phi)
+        return (u, CLEAR, NO_SIDE, -1, 0, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
+    if m_l[comp] >= TWO_PI:
+        # no safe heading: escape from the object with the least clearance
+        best = -1
+        bc = np.inf
+        for o in range(o_clear.shape[0]):
+            if o_rec[o] and o_clear[o] < bc:
+                bc = o_clear[o]
+                best = o
+        target = _escape_heading(px, py, best, N, poly_x, poly_y, poly_off, int_pos)
+        psi = wrap_scalar(target - phi)
+        rate = V / (0.5 * R0) if R0 > 0.0 else V
+        u = math.copysign(min(rate, abs(psi) / dt), psi) + K * psi
+        if r_max > 0.0:
+            u = min(max(u, -r_max), r_max)
+        info[3] = target
+        info[4] = psi
+        status = INSIDE if o_inside[best] else ESCAPE
+        return (u, status, NO_SIDE, best, 0, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
+    edge_R = m_s[comp]
+    edge_L = wrap_scalar(m_s[comp] + m_l[comp])
+    info[1] = edge_R
+    info[2] = edge_L
+    ref = theta_way if side_rule == 0 else phi
+    dev_R = abs(wrap_scalar(edge_R - ref))
+    dev_L = abs(wrap_scalar(edge_L - ref))
+    side = RIGHT if dev_R < dev_L else LEFT  # eq. (12) / (13)
+    if prev_side != NO_SIDE and side != prev_side:
+        dev_prev = dev_L if prev_side == LEFT else dev_R
+        dev_new = dev_R if prev_side == LEFT else dev_L
+        if dev_prev - dev_new <= hysteresis:
+            side = prev_side
+    nm = m_s.shape[0]
+    if side == LEFT:
+        edge = edge_L
+        owner = m_hi[comp]
+        nxt = (comp + 1) % nm
+        gap = (m_s[nxt] - edge) % TWO_PI if nm > 1 else TWO_PI - m_l[comp]
+        R_d = o_Rhi[owner]
+    else:
+        edge = edge_R
+        owner = m_lo[comp]
+        prv = (comp - 1) % nm
+        gap = (edge - (m_s[prv] + m_l[prv])) % TWO_PI if nm > 1 else TWO_PI - m_l[comp]
+        R_d = o_Rlo[owner]
+    target = edge + side * min(edge_margin, 0.5 * gap)
+    psi = wrap_scalar(target - phi)
+    Rb = o_Rb[owner]
+    if owner < N:
+        V_d = math.hypot(V * math.cos(edge) - int_vel[owner, 0], V * math.sin(edge) - int_vel[owner, 1])
+    else:
+        V_d = V
+    root = math.sqrt(max(R_d * R_d - Rb * Rb, 0.0))
+    root = max(root, 0.1 * Rb)
+    ff = V_d / root
+    u = math.copysign(min(ff, abs(psi) / dt), psi) + K * psi  # eq. (14), without overshoot
+    if r_max > 0.0:
+        u = min(max(u, -r_max), r_max)
+    # which theorem covers this geometry
+    th = 0
+    if owner < N:
+        V_in = math.hypot(int_vel[owner, 0], int_vel[owner, 1])
+        if V >= V_in:
+            th |= 1
+        else:
+            phi_in = math.atan2(int_vel[owner, 1], int_vel[owner, 0])
+            if abs(wrap_scalar(phi_in - phi - psi)) <= math.asin(V / V_in):
+                th |= 2
+    else:
+        th |= 1
+    if r_max > 0.0 and R_d >= V_d * abs(psi) / r_max + Rb:
+        th |= 4
+    info[3] = target
+    info[4] = psi
+    info[5] = R_d
+    info[6] = V_d
+    info[7] = gap
+    return (u, RESOLVING, side, owner, th, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)

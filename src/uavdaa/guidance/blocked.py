@@ -1,0 +1,104 @@
+"""Blocked headings, eqs. (5)-(10): the set I of own headings that lose separation."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavdaa.geometry.arcs import _to_public, union_kernel
+from uavdaa.guidance._kernel import intruder_band, miss_distance_scalar, polygon_band
+from uavdaa.risk.probability import _pc_isotropic_scalar
+
+
+def _check_point(name, p):
+    a = np.asarray(p, dtype=float).reshape(-1)
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected two finite coordinates, got {p!r}")
+    return a
+
+
+def polygon_blocked_arc(position, vertices, R0=50.0):
+    """Blocked arc of one polygon (eqs. 7-8) as ``(start, end)``, the whole circle, or None."""
+    p = _check_point("position", position)
+    v = np.asarray(vertices, dtype=float)
+    s, L, _, _, _, _ = polygon_band(p[0], p[1], np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]), float(R0))
+    return _to_public([s], [L])
+
+
+def blocked_headings(position, speed, *, polygons=(), intruders=(), R0=50.0, sigma=0.0, heading=None):
+    """The merged set I of own headings that lose separation (eq. 9).
+
+    Parameters
+    ----------
+    position : (2,) array_like
+        Own position (m).
+    speed : float
+        Own ground speed V (m/s), > 0.
+    polygons : sequence of (n, 2) array_like
+        Obstacles' vertices (m), either orientation. No recognition range is applied.
+    intruders : sequence of (position, velocity)
+        Each intruder's estimated position (m) and velocity (m/s).
+    R0 : float
+        Minimum separation (m).
+    sigma : float
+        Isotropic standard deviation sqrt(sigma_x sigma_y) of the relative position (m), for the
+        collision probability (eq. 3) and the protected radius Rp (eq. 6).
+    heading : float, optional
+        Current own heading (rad), which sets the miss distance rho of eq. (4). When omitted,
+        rho = 0, the largest P and so the most conservative Rp.
+
+    Returns
+    -------
+    list of (start, end)
+        Sorted counter-clockwise arcs in [-pi, pi); ``[(-pi, pi)]`` for the whole circle, ``[]``
+        for none.
+
+    Notes
+    -----
+    A heading is blocked when holding it brings the straight-line track within R0 of a polygon,
+    or within Rp of an intruder flying straight at its velocity (a velocity obstacle with
+    infinite look-ahead). Exact for convex polygons and any intruder; conservative for concave
+    polygons. See ``docs/algorithm.md``.
+
+    Examples
+    --------
+    >>> blocked_headings((0, 0), 10.0, intruders=[((100.0, 0.0), (0.0, 0.0))], R0=50.0)
+    [(-0.5235987755982989, 0.5235987755982989)]
+    >>> blocked_headings((0, 0), 10.0)
+    []
+    """
+    p = _check_point("position", position)
+    V = float(speed)
+    if not (V > 0.0 and math.isfinite(V)):
+        raise ValueError(f"speed: must be positive and finite, got {speed!r}")
+    if not (R0 >= 0.0 and math.isfinite(R0)):
+        raise ValueError(f"R0: must be non-negative and finite, got {R0!r}")
+    if not (sigma >= 0.0 and math.isfinite(sigma)):
+        raise ValueError(f"sigma: must be non-negative and finite, got {sigma!r}")
+    starts, lengths = [], []
+    tmp_s = np.empty(2)
+    tmp_l = np.empty(2)
+    for pos, vel in intruders:
+        q = _check_point("intruder position", pos)
+        v = _check_point("intruder velocity", vel)
+        rx, ry = q - p
+        if heading is None:
+            rho = 0.0
+        else:
+            rho = miss_distance_scalar(rx, ry, v[0] - V * math.cos(heading), v[1] - V * math.sin(heading))
+        P = _pc_isotropic_scalar(rho, float(sigma), float(R0))
+        Rp = R0 + 3.0 * sigma * P
+        k = intruder_band(rx, ry, v[0], v[1], V, Rp, tmp_s, tmp_l)
+        starts.extend(tmp_s[:k])
+        lengths.extend(tmp_l[:k])
+    for j, poly in enumerate(polygons):
+        vert = np.asarray(poly, dtype=float)
+        if vert.ndim != 2 or vert.shape[1] != 2 or len(vert) < 3 or not np.all(np.isfinite(vert)):
+            raise ValueError(f"polygons[{j}]: expected an (n >= 3, 2) array of finite vertices")
+        s, L, _, _, _, _ = polygon_band(p[0], p[1], np.ascontiguousarray(vert[:, 0]), np.ascontiguousarray(vert[:, 1]), float(R0))
+        starts.append(s)
+        lengths.append(L)
+    n = len(starts)
+    own = np.zeros(n, dtype=np.int64)
+    ms, ml, _, _ = union_kernel(np.array(starts, float), np.array(lengths, float), own, own, n)
+    return _to_public(ms, ml)

@@ -1,0 +1,225 @@
+"""The paper's law: differential geometry concept with collision probability (DGC).
+
+Algorithm 1 of Lee, Shin and Tsourdos, with eqs. (3)-(14) as ``docs/algorithm.md`` reads them.
+"""
+from __future__ import annotations
+
+import math
+import numpy as np
+
+from uavdaa.geometry.arcs import _to_public
+from uavdaa.guidance._kernel import (
+    CFG_CAPTURE, CFG_DT, CFG_HYST, CFG_K, CFG_MARGIN, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIDE_RULE, CFG_SIZE,
+    CLEAR, ESCAPE, INSIDE, RESOLVING, dgc_decide,
+)
+from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+
+_WARM = [False]
+
+
+def _warm_up():
+    """Compile (or load from the cache) the kernel once per process, outside any timing."""
+    if _WARM[0]:
+        return
+    cfg = np.zeros(CFG_SIZE)
+    cfg[CFG_R0] = 50.0
+    cfg[CFG_K] = 1.0
+    cfg[CFG_DT] = 0.1
+    cfg[CFG_RC] = 250.0
+    sq = np.array([0.0, 10.0, 10.0, 0.0]) + 100.0
+    dgc_decide(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
+               np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
+               np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0)
+    _WARM[0] = True
+
+
+STATUS_NAMES = {CLEAR: "clear", RESOLVING: "resolving", ESCAPE: "escape", INSIDE: "inside"}
+SIDE_NAMES = {0: None, 1: "left", -1: "right"}
+
+
+class DGCRecord:
+    """Why the DGC law commanded what it did at one decision.
+
+    ``status`` is 'clear' (waypoint bearing free), 'resolving' (steering to an edge of the blocked
+    component that holds the waypoint bearing), 'escape' (every heading blocked) or 'inside'
+    (inside a polygon or a protected radius with no heading out). ``side`` is 'left' or 'right',
+    ``edge`` the chosen edge (rad), ``target`` the heading aimed at (the edge plus the margin),
+    ``defining_object`` the name of the intruder or polygon whose band defines that edge,
+    ``R_d``/``V_d`` its range and relative speed (eq. 14), ``theorems`` which of Theorems 1-3 cover
+    the geometry. ``arcs`` are the merged blocked arcs, ``component`` the one holding the waypoint.
+    ``probability``/``protected_radius`` are P (eq. 3) and Rp (eq. 6) per perceived intruder, in
+    the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
+    """
+
+    __slots__ = ("time", "heading_rate", "status", "side", "theta_way", "edge_right", "edge_left", "target",
+                 "psi_d", "R_d", "V_d", "defining_object", "_theorem_bits", "probability",
+                 "protected_radius", "recognised", "intruder_ids", "_arc_start", "_arc_length")
+
+    def __init__(self, time, heading_rate, status, side, info, defining_object, theorem_bits,
+                 probability, protected_radius, recognised, intruder_ids, arc_start, arc_length):
+        self.time = time
+        self.heading_rate = heading_rate
+        self.status = status
+        self.side = side
+        (self.theta_way, self.edge_right, self.edge_left, self.target, self.psi_d, self.R_d, self.V_d, _) = info
+        self.defining_object = defining_object
+        self._theorem_bits = theorem_bits
+        self.probability = probability
+        self.protected_radius = protected_radius
+        self.recognised = recognised
+        self.intruder_ids = intruder_ids
+        self._arc_start = arc_start
+        self._arc_length = arc_length
+
+    @property
+    def theorems(self) -> tuple:
+        """Which of Theorems 1-3 cover the geometry of the defining object (empty: none)."""
+        return tuple(k + 1 for k in range(3) if self._theorem_bits & (1 << k))
+
+    @property
+    def arcs(self):
+        """Merged blocked arcs I as (start, end) tuples."""
+        return _to_public(self._arc_start, self._arc_length)
+
+    @property
+    def component(self):
+        """The connected blocked arc holding the waypoint bearing as (right edge, left edge), or None."""
+        if self.status != "resolving":
+            return None
+        return (float(self.edge_right), float(self.edge_left))
+
+    @property
+    def edge(self):
+        """The chosen edge (rad), or None when not resolving."""
+        if self.side == "left":
+            return float(self.edge_left)
+        if self.side == "right":
+            return float(self.edge_right)
+        return None
+
+    def to_dict(self) -> dict:
+        def f(x):
+            x = float(x)
+            return x if np.isfinite(x) else None
+
+        return {
+            "time": f(self.time), "heading_rate": f(self.heading_rate), "status": self.status, "side": self.side,
+            "theta_way": f(self.theta_way), "edge": self.edge, "target": f(self.target), "psi_d": f(self.psi_d),
+            "R_d": f(self.R_d), "V_d": f(self.V_d), "defining_object": self.defining_object,
+            "theorems": list(self.theorems), "arcs": [list(a) for a in self.arcs],
+            "probability": [f(x) for x in self.probability], "protected_radius": [f(x) for x in self.protected_radius],
+            "intruder_ids": list(self.intruder_ids),
+        }
+
+    def __repr__(self):
+        return (f"DGCRecord(t={self.time:.1f}, status={self.status!r}, side={self.side!r}, "
+                f"edge={self.edge}, defining_object={self.defining_object!r}, theorems={self.theorems})")
+
+
+DEFAULTS = dict(
+    K=1.0,
+    R0=50.0,
+    recognition_range_intruder=250.0,
+    side_rule="waypoint",
+    turn_rate_limit=None,
+    capture_radius=5.0,
+    commit=True,
+    hysteresis=0.35,
+    edge_margin=0.03,
+    dt=0.1,
+)
+
+
+class DGC:
+    """Differential-geometry guidance with collision probability (the paper's Algorithm 1).
+
+    Parameters (keyword-only)
+    -------------------------
+    K : float
+        Heading gain (1/s), Table 1: 1.
+    R0 : float
+        Minimum separation (m), 50.
+    recognition_range_intruder : float
+        R_RC,i (m), Table 1: 250. Polygons use the PolygonSet's own ranges (3 r_j).
+    side_rule : {'waypoint', 'heading'}
+        Edge choice: eq. (12), the edge closer to the waypoint bearing, or eq. (13), closer to the
+        current heading.
+    turn_rate_limit : float or None
+        r_max (rad/s) of Theorem 3; None for no limit (the paper's simulations).
+    capture_radius : float
+        Waypoint capture radius (m).
+    commit : bool
+        Keep the side chosen at the previous decision while the waypoint stays blocked, unless the
+        other side is better by more than ``hysteresis`` (rad). False gives the paper's memoryless
+        eq. (12).
+    edge_margin : float
+        Aim this far (rad) outside the chosen edge, never more than half the free gap beyond it:
+        the discrete-time sliding of eq. (14) then stays on the free side. 0 aims at the edge.
+    dt : float
+        Decision period (s): the feed-forward of eq. (14) is limited so one step does not
+        overshoot the target.
+    """
+
+    name = "dgc"
+
+    def __init__(self, **params):
+        p = check_params(type(self).__name__, params, DEFAULTS)
+        if p["side_rule"] not in ("waypoint", "heading"):
+            raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
+        for key in ("K", "R0", "recognition_range_intruder", "dt"):
+            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
+                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
+            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        self.params = p
+        cfg = np.zeros(CFG_SIZE)
+        cfg[CFG_R0] = p["R0"]
+        cfg[CFG_K] = p["K"]
+        cfg[CFG_CAPTURE] = p["capture_radius"]
+        cfg[CFG_HYST] = p["hysteresis"]
+        cfg[CFG_MARGIN] = p["edge_margin"]
+        cfg[CFG_DT] = p["dt"]
+        cfg[CFG_RMAX] = float(p["turn_rate_limit"]) if p["turn_rate_limit"] is not None else 0.0
+        cfg[CFG_RC] = p["recognition_range_intruder"]
+        cfg[CFG_SIDE_RULE] = 0 if p["side_rule"] == "waypoint" else 1
+        self._cfg = cfg
+        self._commit = bool(p["commit"])
+        self._state = np.zeros(6)
+        _warm_up()
+
+    @classmethod
+    def from_parameters(cls, p, **overrides):
+        """A DGC configured from a scenario's `Parameters` (Table 1 by default)."""
+        kw = dict(K=p.K, R0=p.R0, recognition_range_intruder=p.recognition_range_intruder,
+                  side_rule=p.side_rule, turn_rate_limit=p.turn_rate_limit,
+                  capture_radius=p.capture_radius, dt=p.dt)
+        kw.update(overrides)
+        return cls(**kw)
+
+    def __repr__(self):
+        return f"DGC({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+    def command(self, own: OwnState, world: Perception, memory=None) -> Command:
+        """Heading rate (rad/s) for the own ship, with its `DGCRecord`; memory is the committed side."""
+        poly = world.polygons
+        self._state[0] = own.position[0]
+        self._state[1] = own.position[1]
+        self._state[2] = own.heading
+        self._state[3] = own.speed
+        self._state[4] = own.goal[0]
+        self._state[5] = own.goal[1]
+        prev = memory if (memory is not None and self._commit) else 0
+        (u, status, side, owner, th, info, m_s, m_l, _, _, rec, P, Rp) = dgc_decide(
+            self._state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev,
+        )
+        n = world.intruder_positions.shape[0]
+        if owner < 0:
+            defining = None
+        elif owner < n:
+            defining = world.intruder_ids[owner] if world.intruder_ids else f"intruder {owner}"
+        else:
+            defining = poly.names[owner - n]
+        record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], info, defining, th, P, Rp, rec,
+                           world.intruder_ids, m_s, m_l)
+        return Command(u, record, side if status == RESOLVING else 0)

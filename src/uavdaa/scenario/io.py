@@ -1,0 +1,117 @@
+"""Loading scenarios from built-in names, files (JSON or YAML) and dicts, with overrides."""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+from uavdaa.scenario.builtin import builtin_dict
+from uavdaa.scenario.model import Scenario, ScenarioError, scenario_from_dict
+
+
+def parse_override(text: str):
+    """``key.path=value`` -> (["key", "path"], value); the value is read as JSON, else kept as text."""
+    if "=" not in text:
+        raise ScenarioError(f"--set {text!r}: expected key=value, e.g. parameters.sensor.sigma=20")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise ScenarioError(f"--set {text!r}: empty key")
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw
+    return key.split("."), value
+
+
+def apply_overrides(d: dict, overrides) -> dict:
+    """Apply ``key.path=value`` overrides to a scenario dict (a copy); list items by index."""
+    d = copy.deepcopy(d)
+    for text in overrides:
+        path, value = parse_override(text) if isinstance(text, str) else text
+        node = d
+        for i, part in enumerate(path[:-1]):
+            where = ".".join(path[: i + 1])
+            if isinstance(node, list):
+                try:
+                    node = node[int(part)]
+                except (ValueError, IndexError):
+                    raise ScenarioError(f"--set {'.'.join(path)}: no item {part!r} at {where}") from None
+            elif isinstance(node, dict):
+                if part not in node:
+                    node[part] = {}
+                node = node[part]
+            else:
+                raise ScenarioError(f"--set {'.'.join(path)}: {where} is not an object")
+        last = path[-1]
+        if isinstance(node, list):
+            try:
+                node[int(last)] = value
+            except (ValueError, IndexError):
+                raise ScenarioError(f"--set {'.'.join(path)}: no item {last!r}") from None
+        elif isinstance(node, dict):
+            node[last] = value
+        else:
+            raise ScenarioError(f"--set {'.'.join(path)}: parent is not an object")
+    return d
+
+
+def read_scenario_file(path) -> dict:
+    """Read a scenario file (JSON, or YAML through the safe loader) into a dict."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file or built-in scenario") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a folder, not a scenario file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{path}: cannot read: {e}") from None
+    if p.suffix.lower() in (".yaml", ".yml"):
+        import yaml
+
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError as e:
+            mark = getattr(e, "problem_mark", None)
+            where = f" line {mark.line + 1}" if mark is not None else ""
+            raise ScenarioError(f"{path}{where}: invalid YAML: {getattr(e, 'problem', e)}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ScenarioError(f"{path} line {e.lineno}: invalid JSON: {e.msg}") from None
+
+
+def scenario_source_dict(spec) -> tuple[dict, str]:
+    """The raw dict of a scenario spec (built-in name, path or dict) and a label for messages."""
+    if isinstance(spec, Scenario):
+        return spec.to_dict(), spec.name
+    if isinstance(spec, dict):
+        return copy.deepcopy(spec), spec.get("name", "scenario") if isinstance(spec.get("name"), str) else "scenario"
+    text = str(spec)
+    d = builtin_dict(text)
+    if d is not None:
+        return d, text
+    return read_scenario_file(text), text
+
+
+def load_scenario(spec, *, overrides=()) -> Scenario:
+    """A validated `Scenario` from a built-in name (see ``uavdaa scenarios``), a file or a dict.
+
+    ``overrides`` are ``key.path=value`` strings applied before validation
+    (``parameters.sensor.sigma=20``, ``vehicles.1.speed=20``).
+    """
+    if isinstance(spec, Scenario) and not overrides:
+        return spec
+    d, label = scenario_source_dict(spec)
+    if overrides:
+        d = apply_overrides(d, overrides)
+    return scenario_from_dict(d, where=label if not isinstance(spec, (dict, Scenario)) else "")
+
+
+def write_scenario(scenario, path) -> None:
+    """Write a scenario (or dict) as JSON, atomically."""
+    from uavdaa.experiments.store import atomic_write_text
+
+    d = scenario.to_dict() if isinstance(scenario, Scenario) else scenario
+    atomic_write_text(path, json.dumps(d, indent=2) + "\n")

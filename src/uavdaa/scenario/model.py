@@ -1,0 +1,407 @@
+"""The scenario format ``uavdaa-scenario/1``: typed model and validation.
+
+Every field is checked; a problem raises `ScenarioError` with a one-line message that names the
+field by its path (``vehicles[1].speed: must be positive, got -3``). See docs/scenario-format.md.
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from uavdaa.geometry.polygon import point_in_polygon, polygon_is_simple
+
+FORMAT = "uavdaa-scenario/1"
+GUIDANCE_NAMES = ("dgc", "straight", "apf", "pso", "vo", "mvp", "scripted")
+SEES = ("all", "obstacles", "none")
+FILTERS = ("lowpass", "kalman", "none")
+FT = 0.3048
+SEPARATION_PRESETS = {"paper": 50.0, "nmac": 500 * FT, "well_clear": 2000 * FT}
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be flown; the message names the field and the problem."""
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    sigma: float = 50.0
+    velocity_sigma: float = 0.0
+    filter: str = "lowpass"
+    tau: float | None = None
+    accel_sigma: float = 0.5
+
+    def time_constant(self, dt: float) -> float:
+        """Low-pass time constant (s): given, or eq. (25) tau = max(0.01, 0.002 sigma) / dt."""
+        if self.tau is not None:
+            return float(self.tau)
+        return max(0.01, 0.002 * self.sigma) / dt
+
+
+@dataclass(frozen=True)
+class Parameters:
+    R0: float = 50.0
+    separation: str | None = None
+    nmac_radius: float = 500 * FT
+    dt: float = 0.1
+    K: float = 1.0
+    recognition_range_intruder: float = 250.0
+    recognition_range_obstacle_factor: float = 3.0
+    capture_radius: float = 5.0
+    time_limit: float = 400.0
+    turn_rate_limit: float | None = None
+    side_rule: str = "waypoint"
+    altitude: float | None = None
+    sensor: SensorParams = field(default_factory=SensorParams)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    t: np.ndarray
+    xy: np.ndarray
+    sigma_xy: np.ndarray | None = None
+
+    def at(self, time: float):
+        """Position, velocity and sigma (or None) at ``time`` by linear interpolation."""
+        t, xy = self.t, self.xy
+        tt = min(max(time, t[0]), t[-1])
+        i = int(np.searchsorted(t, tt, side="right")) - 1
+        i = min(max(i, 0), len(t) - 2)
+        h = t[i + 1] - t[i]
+        w = (tt - t[i]) / h
+        pos = xy[i] + w * (xy[i + 1] - xy[i])
+        vel = (xy[i + 1] - xy[i]) / h
+        sig = None
+        if self.sigma_xy is not None:
+            sig = self.sigma_xy[i] + w * (self.sigma_xy[i + 1] - self.sigma_xy[i])
+        return pos, vel, sig
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    id: str
+    start: np.ndarray
+    goal: np.ndarray
+    speed: float
+    guidance: str = "dgc"
+    sees: str = "all"
+    heading: float | None = None
+    trajectory: Trajectory | None = None
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    name: str
+    vertices: np.ndarray
+    restriction: str | None = None
+    lower_limit_m: float | None = None
+    upper_limit_m: float | None = None
+    vertical_reference: str | None = None
+    source: str | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    vehicles: tuple
+    obstacles: tuple = ()
+    parameters: Parameters = field(default_factory=Parameters)
+    about: str = ""
+    origin_lonlat: tuple | None = None
+    raw: dict | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def ownship(self) -> Vehicle:
+        return self.vehicles[0]
+
+    def with_vehicles(self, vehicles) -> "Scenario":
+        return replace(self, vehicles=tuple(vehicles))
+
+    def to_dict(self) -> dict:
+        """The scenario as a plain dict in the file format."""
+        return scenario_to_dict(self)
+
+
+# ---------------------------------------------------------------- validation helpers
+def _fail(path, msg):
+    raise ScenarioError(f"{path}: {msg}")
+
+
+def _check_keys(d, path, allowed, required=()):
+    if not isinstance(d, dict):
+        _fail(path, f"expected an object, got {type(d).__name__}")
+    unknown = [k for k in d if k not in allowed]
+    if unknown:
+        _fail(f"{path}.{unknown[0]}" if path else unknown[0], f"unknown key (known: {', '.join(allowed)})")
+    for k in required:
+        if k not in d:
+            _fail(f"{path}.{k}" if path else k, "missing")
+
+
+def _number(v, path, *, positive=False, nonneg=False, allow_none=False, integer=False):
+    if v is None and allow_none:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        _fail(path, f"expected a number, got {v!r}")
+    x = float(v)
+    if not math.isfinite(x):
+        _fail(path, f"must be finite, got {v!r}")
+    if positive and not x > 0:
+        _fail(path, f"must be positive, got {v!r}")
+    if nonneg and not x >= 0:
+        _fail(path, f"must be non-negative, got {v!r}")
+    return x
+
+
+def _string(v, path, choices=None, allow_none=False):
+    if v is None and allow_none:
+        return None
+    if not isinstance(v, str) or not v:
+        _fail(path, f"expected a non-empty string, got {v!r}")
+    if choices is not None and v not in choices:
+        _fail(path, f"must be one of {', '.join(choices)}, got {v!r}")
+    return v
+
+
+def _point(v, path):
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        _fail(path, f"expected [x, y], got {v!r}")
+    return np.array([_number(v[0], f"{path}[0]"), _number(v[1], f"{path}[1]")])
+
+
+def _points(v, path, min_len=1):
+    if not isinstance(v, (list, tuple)):
+        _fail(path, f"expected a list of [x, y], got {type(v).__name__}")
+    if len(v) < min_len:
+        _fail(path, f"needs at least {min_len} points, got {len(v)}")
+    return np.array([_point(p, f"{path}[{i}]") for i, p in enumerate(v)]).reshape(-1, 2)
+
+
+def _sensor(d, path):
+    allowed = ("sigma", "velocity_sigma", "filter", "tau", "accel_sigma")
+    _check_keys(d, path, allowed)
+    return SensorParams(
+        sigma=_number(d.get("sigma", 50.0), f"{path}.sigma", nonneg=True),
+        velocity_sigma=_number(d.get("velocity_sigma", 0.0), f"{path}.velocity_sigma", nonneg=True),
+        filter=_string(d.get("filter", "lowpass"), f"{path}.filter", FILTERS),
+        tau=_number(d.get("tau"), f"{path}.tau", positive=True, allow_none=True),
+        accel_sigma=_number(d.get("accel_sigma", 0.5), f"{path}.accel_sigma", nonneg=True),
+    )
+
+
+def _parameters(d, path="parameters"):
+    allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
+               "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
+               "side_rule", "altitude", "sensor")
+    _check_keys(d, path, allowed)
+    sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
+    R0 = d.get("R0")
+    R0 = _number(R0, f"{path}.R0", positive=True) if R0 is not None else (SEPARATION_PRESETS[sep] if sep else 50.0)
+    p = Parameters(
+        R0=R0,
+        separation=sep,
+        nmac_radius=_number(d.get("nmac_radius", 500 * FT), f"{path}.nmac_radius", positive=True),
+        dt=_number(d.get("dt", 0.1), f"{path}.dt", positive=True),
+        K=_number(d.get("K", 1.0), f"{path}.K", positive=True),
+        recognition_range_intruder=_number(d.get("recognition_range_intruder", 250.0), f"{path}.recognition_range_intruder", positive=True),
+        recognition_range_obstacle_factor=_number(d.get("recognition_range_obstacle_factor", 3.0), f"{path}.recognition_range_obstacle_factor", positive=True),
+        capture_radius=_number(d.get("capture_radius", 5.0), f"{path}.capture_radius", positive=True),
+        time_limit=_number(d.get("time_limit", 400.0), f"{path}.time_limit", positive=True),
+        turn_rate_limit=_number(d.get("turn_rate_limit"), f"{path}.turn_rate_limit", positive=True, allow_none=True),
+        side_rule=_string(d.get("side_rule", "waypoint"), f"{path}.side_rule", ("waypoint", "heading")),
+        altitude=_number(d.get("altitude"), f"{path}.altitude", allow_none=True),
+        sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
+    )
+    if p.dt > p.time_limit:
+        _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
+    if p.time_limit / p.dt > 5e6:
+        _fail(f"{path}.time_limit", f"{p.time_limit / p.dt:.3g} steps is too many (at most 5e6)")
+    return p
+
+
+def _obstacle(d, path):
+    allowed = ("name", "vertices", "restriction", "lower_limit_m", "upper_limit_m", "vertical_reference", "source")
+    _check_keys(d, path, allowed, required=("name", "vertices"))
+    name = _string(d["name"], f"{path}.name")
+    v = _points(d["vertices"], f"{path}.vertices", min_len=3)
+    if len(v) > 3 and np.array_equal(v[0], v[-1]):
+        v = v[:-1]  # a repeated closing vertex
+    distinct = np.unique(v, axis=0)
+    if len(distinct) < 3:
+        _fail(f"{path}.vertices", f"needs at least 3 distinct vertices, got {len(distinct)}")
+    if not polygon_is_simple(v):
+        _fail(f"{path}.vertices", f"polygon '{name}' is self-intersecting or has repeated or collinear-folded vertices")
+    area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
+    if area2 == 0.0:
+        _fail(f"{path}.vertices", f"polygon '{name}' has zero area")
+    if area2 < 0:
+        v = v[::-1].copy()  # counter-clockwise inside the library
+    lo = _number(d.get("lower_limit_m"), f"{path}.lower_limit_m", allow_none=True)
+    hi = _number(d.get("upper_limit_m"), f"{path}.upper_limit_m", allow_none=True)
+    if lo is not None and hi is not None and hi < lo:
+        _fail(f"{path}.upper_limit_m", f"upper limit {hi} is below the lower limit {lo}")
+    return Obstacle(
+        name=name, vertices=v,
+        restriction=_string(d.get("restriction"), f"{path}.restriction", allow_none=True),
+        lower_limit_m=lo, upper_limit_m=hi,
+        vertical_reference=_string(d.get("vertical_reference"), f"{path}.vertical_reference", allow_none=True),
+        source=_string(d.get("source"), f"{path}.source", allow_none=True),
+    )
+
+
+def _trajectory(d, path):
+    _check_keys(d, path, ("t", "xy", "sigma_xy"), required=("t", "xy"))
+    t = d["t"]
+    if not isinstance(t, (list, tuple)) or len(t) < 2:
+        _fail(f"{path}.t", "needs at least two times")
+    t = np.array([_number(x, f"{path}.t[{i}]") for i, x in enumerate(t)])
+    if np.any(np.diff(t) <= 0):
+        i = int(np.argmax(np.diff(t) <= 0)) + 1
+        _fail(f"{path}.t[{i}]", "times must increase strictly")
+    xy = _points(d["xy"], f"{path}.xy", min_len=2)
+    if len(xy) != len(t):
+        _fail(f"{path}.xy", f"has {len(xy)} points for {len(t)} times")
+    sig = None
+    if d.get("sigma_xy") is not None:
+        sig = _points(d["sigma_xy"], f"{path}.sigma_xy", min_len=2)
+        if len(sig) != len(t):
+            _fail(f"{path}.sigma_xy", f"has {len(sig)} rows for {len(t)} times")
+        if np.any(sig < 0):
+            _fail(f"{path}.sigma_xy", "standard deviations must be non-negative")
+    return Trajectory(t=t - t[0], xy=xy, sigma_xy=sig)
+
+
+def _vehicle(d, path):
+    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory")
+    _check_keys(d, path, allowed, required=("id",))
+    vid = _string(d["id"], f"{path}.id")
+    guidance = _string(d.get("guidance", "dgc"), f"{path}.guidance", GUIDANCE_NAMES)
+    traj = None
+    if guidance == "scripted":
+        if "trajectory" not in d:
+            _fail(f"{path}.trajectory", "missing (a scripted vehicle flies a recorded trajectory)")
+        traj = _trajectory(d["trajectory"], f"{path}.trajectory")
+        start = traj.xy[0] if "start" not in d else _point(d["start"], f"{path}.start")
+        goal = traj.xy[-1] if "goal" not in d else _point(d["goal"], f"{path}.goal")
+        seg = np.hypot(*np.diff(traj.xy, axis=0).T)
+        dflt = float(seg.sum() / (traj.t[-1] - traj.t[0]))
+        speed = _number(d.get("speed", dflt), f"{path}.speed", nonneg=True)
+    else:
+        if "trajectory" in d:
+            _fail(f"{path}.trajectory", f"only a 'scripted' vehicle has a trajectory (guidance is '{guidance}')")
+        for k in ("start", "goal", "speed"):
+            if k not in d:
+                _fail(f"{path}.{k}", "missing")
+        start = _point(d["start"], f"{path}.start")
+        goal = _point(d["goal"], f"{path}.goal")
+        speed = _number(d["speed"], f"{path}.speed", positive=True)
+    hd = _number(d.get("heading_deg"), f"{path}.heading_deg", allow_none=True)
+    return Vehicle(
+        id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
+        sees=_string(d.get("sees", "all"), f"{path}.sees", SEES),
+        heading=math.radians(hd) if hd is not None else None, trajectory=traj,
+    )
+
+
+def scenario_from_dict(d: Any, *, where: str = "") -> Scenario:
+    """Validate a scenario dict and return the typed `Scenario`.
+
+    ``where`` (a file name) prefixes error messages.
+    """
+    try:
+        return _scenario_from_dict(d)
+    except ScenarioError as e:
+        if where:
+            raise ScenarioError(f"{where}: {e}") from None
+        raise
+
+
+def _scenario_from_dict(d):
+    allowed = ("format", "name", "about", "origin_lonlat", "parameters", "obstacles", "vehicles")
+    if not isinstance(d, dict):
+        raise ScenarioError(f"expected a scenario object at the top level, got {type(d).__name__}")
+    _check_keys(d, "", allowed, required=("format", "name", "vehicles"))
+    if d["format"] != FORMAT:
+        _fail("format", f"must be {FORMAT!r}, got {d['format']!r}")
+    name = _string(d["name"], "name")
+    about = d.get("about", "")
+    if not isinstance(about, str):
+        _fail("about", "expected a string")
+    origin = d.get("origin_lonlat")
+    if origin is not None:
+        o = _point(origin, "origin_lonlat")
+        if not (-180 <= o[0] <= 180 and -90 <= o[1] <= 90):
+            _fail("origin_lonlat", f"not a longitude/latitude pair: {origin!r}")
+        origin = (float(o[0]), float(o[1]))
+    params = _parameters(d.get("parameters", {}))
+    obs_raw = d.get("obstacles", [])
+    if not isinstance(obs_raw, list):
+        _fail("obstacles", "expected a list")
+    obstacles = tuple(_obstacle(o, f"obstacles[{i}]") for i, o in enumerate(obs_raw))
+    veh_raw = d["vehicles"]
+    if not isinstance(veh_raw, list) or not veh_raw:
+        _fail("vehicles", "expected a non-empty list (the first vehicle is the ownship)")
+    vehicles = tuple(_vehicle(v, f"vehicles[{i}]") for i, v in enumerate(veh_raw))
+    ids = [v.id for v in vehicles]
+    for i, vid in enumerate(ids):
+        if vid in ids[:i]:
+            _fail(f"vehicles[{i}].id", f"duplicate id {vid!r}")
+    if vehicles[0].guidance == "scripted":
+        _fail("vehicles[0].guidance", "the ownship cannot be scripted")
+    # starts and goals inside obstacles
+    for i, v in enumerate(vehicles):
+        for key, pt in (("start", v.start), ("goal", v.goal)):
+            if v.guidance == "scripted":
+                continue
+            for o in obstacles:
+                if point_in_polygon(pt, o.vertices):
+                    _fail(f"vehicles[{i}].{key}", f"{pt.tolist()} is inside obstacle '{o.name}'")
+    for i in range(len(vehicles)):
+        for j in range(i):
+            a, b = vehicles[i], vehicles[j]
+            if a.guidance != "scripted" and b.guidance != "scripted" and np.array_equal(a.start, b.start):
+                _fail(f"vehicles[{i}].start", f"same start as vehicles[{j}] ('{b.id}')")
+    return Scenario(name=name, vehicles=vehicles, obstacles=obstacles, parameters=params, about=about,
+                    origin_lonlat=origin, raw=copy.deepcopy(d))
+
+
+def scenario_to_dict(s: Scenario) -> dict:
+    """Serialise a `Scenario` back into the file format."""
+    p = s.parameters
+    sensor = dict(sigma=p.sensor.sigma, velocity_sigma=p.sensor.velocity_sigma, filter=p.sensor.filter,
+                  tau=p.sensor.tau, accel_sigma=p.sensor.accel_sigma)
+    params = dict(R0=p.R0, separation=p.separation, nmac_radius=p.nmac_radius, dt=p.dt, K=p.K,
+                  recognition_range_intruder=p.recognition_range_intruder,
+                  recognition_range_obstacle_factor=p.recognition_range_obstacle_factor,
+                  capture_radius=p.capture_radius, time_limit=p.time_limit, turn_rate_limit=p.turn_rate_limit,
+                  side_rule=p.side_rule, altitude=p.altitude, sensor=sensor)
+    obstacles = []
+    for o in s.obstacles:
+        od = {"name": o.name, "vertices": o.vertices.tolist()}
+        for k in ("restriction", "lower_limit_m", "upper_limit_m", "vertical_reference", "source"):
+            if getattr(o, k) is not None:
+                od[k] = getattr(o, k)
+        obstacles.append(od)
+    vehicles = []
+    for v in s.vehicles:
+        vd = {"id": v.id, "guidance": v.guidance, "sees": v.sees}
+        if v.trajectory is not None:
+            td = {"t": v.trajectory.t.tolist(), "xy": v.trajectory.xy.tolist()}
+            if v.trajectory.sigma_xy is not None:
+                td["sigma_xy"] = v.trajectory.sigma_xy.tolist()
+            vd["trajectory"] = td
+        else:
+            vd.update(start=v.start.tolist(), goal=v.goal.tolist(), speed=v.speed)
+            if v.heading is not None:
+                vd["heading_deg"] = math.degrees(v.heading)
+        vehicles.append(vd)
+    d = {"format": FORMAT, "name": s.name}
+    if s.about:
+        d["about"] = s.about
+    if s.origin_lonlat is not None:
+        d["origin_lonlat"] = list(s.origin_lonlat)
+    d.update(parameters=params, obstacles=obstacles, vehicles=vehicles)
+    return d

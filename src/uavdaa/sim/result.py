@@ -1,0 +1,135 @@
+"""The typed result of one simulation: arrays, decision records and metrics."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _finite_or_none(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass
+class SimResult:
+    """Everything one run produced.
+
+    Arrays are indexed by step k (time ``times[k]``) and vehicle i (the ownship is 0). Positions of
+    vehicles that have left the airspace are NaN. ``estimates`` are the ownship's filtered estimates
+    of the others; ``distance_obstacles`` the ownship's signed distance to each obstacle;
+    ``distance_vehicles`` its distance to each other vehicle. ``records`` are the ownship's
+    decision records (the DGC law's `DGCRecord`).
+    """
+
+    scenario: object
+    method: str
+    seed: int
+    dt: float
+    steps: int
+    times: np.ndarray
+    positions: np.ndarray
+    estimates: np.ndarray
+    estimate_sigma: np.ndarray
+    headings: np.ndarray
+    commands: np.ndarray
+    distance_obstacles: np.ndarray
+    distance_vehicles: np.ndarray
+    records: list
+    arrived_at: np.ndarray
+    compute_time: np.ndarray
+    decisions: np.ndarray
+    fleet_min_obstacles: float
+    fleet_min_vehicles: float
+    time_separation_lost: float
+    initial_separation_lost: bool
+    guidance: tuple = ()
+    _metrics: dict | None = field(default=None, repr=False)
+
+    # ------------------------------------------------------------------ metrics
+    @property
+    def arrived(self) -> bool:
+        return bool(np.isfinite(self.arrived_at[0]))
+
+    @property
+    def flight_time(self) -> float:
+        return float(self.arrived_at[0]) if self.arrived else float(self.times[-1])
+
+    def _own_min(self, arr):
+        if arr.size == 0 or np.all(np.isnan(arr)):
+            return math.inf
+        return float(np.nanmin(arr))
+
+    def side_switches(self) -> int:
+        """Changes of the chosen side (left/right) between consecutive resolving decisions."""
+        n, last = 0, None
+        for r in self.records:
+            side = getattr(r, "side", None)
+            if side is None:
+                continue
+            if last is not None and side != last:
+                n += 1
+            last = side
+        return n
+
+    def metrics(self) -> dict:
+        """The run's metrics under the names of ``uavdaa run --json``."""
+        if self._metrics is not None:
+            return dict(self._metrics)
+        own = self.positions[:, 0]
+        ok = ~np.isnan(own[:, 0])
+        seg = np.diff(own[ok], axis=0)
+        path = float(np.hypot(seg[:, 0], seg[:, 1]).sum()) if len(seg) else 0.0
+        v0 = self.scenario.vehicles[0]
+        straight = float(np.hypot(*(v0.goal - v0.start)))
+        d_obs = self._own_min(self.distance_obstacles)
+        d_veh = self._own_min(self.distance_vehicles)
+        p = self.scenario.parameters
+        vs = self.scenario.vehicles
+        guided = [i for i, g in enumerate(self.guidance) if g != "scripted" and (i == 0 or vs[i].sees == "all")]
+        m = {
+            "scenario": self.scenario.name,
+            "method": self.method,
+            "seed": int(self.seed),
+            "min_separation_m": _finite_or_none(min(d_obs, d_veh)),
+            "min_separation_obstacles_m": _finite_or_none(d_obs),
+            "min_separation_vehicles_m": _finite_or_none(d_veh),
+            "fleet_min_separation_m": _finite_or_none(min(self.fleet_min_obstacles, self.fleet_min_vehicles)),
+            "fleet_min_separation_obstacles_m": _finite_or_none(self.fleet_min_obstacles),
+            "fleet_min_separation_vehicles_m": _finite_or_none(self.fleet_min_vehicles),
+            "flight_time_s": self.flight_time,
+            "arrived": self.arrived,
+            "fleet_arrived": bool(all(np.isfinite(self.arrived_at[i]) for i in guided)),
+            "path_length_m": path,
+            "detour_ratio": path / straight if straight > 0 else None,
+            "time_separation_lost_s": float(self.time_separation_lost),
+            "loss_of_separation": bool(min(d_obs, d_veh) < p.R0),
+            "nmac": bool(d_veh < p.nmac_radius),
+            "initial_separation_lost": bool(self.initial_separation_lost),
+            "side_switches": self.side_switches(),
+            "compute_time_s": float(self.compute_time[0]),
+            "fleet_compute_time_s": float(self.compute_time.sum()),
+            "decisions": int(self.decisions[0]),
+            "fleet_decisions": int(self.decisions.sum()),
+            "steps": int(self.steps),
+            "vehicles": int(len(self.scenario.vehicles)),
+            "R0_m": float(p.R0),
+        }
+        self._metrics = m
+        return dict(m)
+
+    def to_frame(self):
+        """Long table (pandas DataFrame) of time, vehicle, x, y, heading, command."""
+        import pandas as pd
+
+        T, n = self.headings.shape
+        ids = [v.id for v in self.scenario.vehicles]
+        return pd.DataFrame({
+            "time": np.repeat(self.times, n),
+            "vehicle": np.tile(ids, T),
+            "x": self.positions[..., 0].ravel(),
+            "y": self.positions[..., 1].ravel(),
+            "heading": self.headings.ravel(),
+            "heading_rate": self.commands.ravel(),
+        })

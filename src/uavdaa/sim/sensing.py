@@ -1,0 +1,128 @@
+"""Noisy position/velocity measurements of the other vehicles and the filters that smooth them.
+
+Every observer keeps one estimate per target; all pairs are filtered at once as arrays of shape
+(n_observers, n_targets, ...). Each draw takes the caller's `numpy.random.Generator`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def measure(rng: np.random.Generator, positions, velocities, shape, sigma, velocity_sigma, extra_sigma=None):
+    """Measurements of every target by every observer: (n_obs, n_tgt, 2) positions and velocities.
+
+    ``extra_sigma`` (n_tgt, 2), where given, is each target's own per-axis position uncertainty
+    (a recorded track's standard deviation), added in quadrature to the sensor's.
+    """
+    n_obs, n_tgt = shape
+    zp = rng.standard_normal((n_obs, n_tgt, 2))
+    zv = rng.standard_normal((n_obs, n_tgt, 2))
+    sig = np.full((n_tgt, 2), float(sigma))
+    if extra_sigma is not None:
+        sig = np.sqrt(sig**2 + extra_sigma**2)
+    pos = positions[None, :, :] + zp * sig[None, :, :]
+    vel = velocities[None, :, :] + zv * float(velocity_sigma)
+    return pos, vel, sig
+
+
+class LowPassFilter:
+    """First-order low-pass filter of the note: x_f <- x_f + alpha (z - x_f), alpha = dt / (tau + dt).
+
+    With ``predict=True`` the estimate is first moved along the filtered velocity (x_f += v_f dt),
+    which removes the V tau lag of a plain low-pass on a moving target.
+    """
+
+    def __init__(self, shape, dt, tau, *, predict=False):
+        self.alpha = dt / (tau + dt)
+        self.dt = dt
+        self.predict = predict
+        self.pos = None
+        self.vel = None
+        self.shape = shape
+
+    def update(self, zp, zv, sig, velocity_sigma):
+        if self.pos is None:
+            self.pos = zp.copy()
+            self.vel = zv.copy()
+        else:
+            if self.predict:
+                self.pos = self.pos + self.vel * self.dt
+            self.pos += self.alpha * (zp - self.pos)
+            self.vel = zv.copy() if velocity_sigma == 0 else self.vel + self.alpha * (zv - self.vel)
+        # The paper feeds the raw sensor standard deviation to eq. (3).
+        cov = np.zeros(zp.shape[:2] + (2, 2))
+        cov[..., 0, 0] = sig[None, :, 0] ** 2
+        cov[..., 1, 1] = sig[None, :, 1] ** 2
+        return self.pos, self.vel, cov
+
+    @staticmethod
+    def steady_state_std(sigma, alpha):
+        """Standard deviation of the filtered estimate of a fixed point: sigma sqrt(alpha / (2 - alpha))."""
+        return sigma * np.sqrt(alpha / (2.0 - alpha))
+
+
+class NoFilter:
+    """Raw measurements, with the sensor's covariance."""
+
+    def __init__(self, shape, dt):
+        pass
+
+    def update(self, zp, zv, sig, velocity_sigma):
+        cov = np.zeros(zp.shape[:2] + (2, 2))
+        cov[..., 0, 0] = sig[None, :, 0] ** 2
+        cov[..., 1, 1] = sig[None, :, 1] ** 2
+        return zp, zv, cov
+
+
+class KalmanFilter:
+    """Constant-velocity Kalman filter per (observer, target) pair, with white-acceleration noise.
+
+    State (x, y, vx, vy); position and velocity measured. Its posterior position covariance is what
+    the guidance feeds to eq. (3) in place of the raw sensor sigma.
+    """
+
+    def __init__(self, shape, dt, accel_sigma):
+        self.dt = dt
+        F = np.eye(4)
+        F[0, 2] = F[1, 3] = dt
+        self.F = F
+        q = accel_sigma**2
+        G = np.array([[0.5 * dt * dt, 0], [0, 0.5 * dt * dt], [dt, 0], [0, dt]])
+        self.Q = q * G @ G.T
+        self.x = None
+        self.P = None
+
+    def update(self, zp, zv, sig, velocity_sigma):
+        n_obs, n_tgt = zp.shape[:2]
+        z = np.concatenate([zp, zv], axis=-1)  # (o, t, 4)
+        Rm = np.zeros((n_obs, n_tgt, 4, 4))
+        Rm[..., 0, 0] = sig[None, :, 0] ** 2
+        Rm[..., 1, 1] = sig[None, :, 1] ** 2
+        vs2 = max(float(velocity_sigma) ** 2, 1e-6)
+        Rm[..., 2, 2] = vs2
+        Rm[..., 3, 3] = vs2
+        if self.x is None:
+            self.x = z.copy()
+            self.P = Rm.copy()
+        else:
+            x = np.einsum("ij,otj->oti", self.F, self.x)
+            P = np.einsum("ij,otjk,lk->otil", self.F, self.P, self.F) + self.Q
+            S = P + Rm
+            Kg = np.linalg.solve(S.transpose(0, 1, 3, 2), P.transpose(0, 1, 3, 2)).transpose(0, 1, 3, 2)
+            self.x = x + np.einsum("otij,otj->oti", Kg, z - x)
+            I_K = np.eye(4) - Kg
+            # Joseph form keeps P symmetric positive definite
+            self.P = np.einsum("otij,otjk,otlk->otil", I_K, P, I_K) + np.einsum("otij,otjk,otlk->otil", Kg, Rm, Kg)
+        return self.x[..., :2], self.x[..., 2:], self.P[..., :2, :2]
+
+
+def make_filter(kind, shape, dt, sensor):
+    if kind == "lowpass":
+        return LowPassFilter(shape, dt, sensor.time_constant(dt))
+    if kind == "lowpass-predict":
+        return LowPassFilter(shape, dt, sensor.time_constant(dt), predict=True)
+    if kind == "kalman":
+        return KalmanFilter(shape, dt, sensor.accel_sigma)
+    if kind == "none":
+        return NoFilter(shape, dt)
+    raise ValueError(f"filter: unknown kind {kind!r}")

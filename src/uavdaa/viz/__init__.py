@@ -1,0 +1,4 @@
+"""Figures and the HTML report."""
+from uavdaa.viz.figures import plot_run
+
+__all__ = ["plot_run"]

@@ -1,0 +1,97 @@
+"""Static figures of runs and campaigns (matplotlib, Agg): the paper's Figs. 5-9."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_obstacles(ax, scenario, *, R0=None):
+    from matplotlib.patches import Polygon as MplPolygon
+
+    for o in scenario.obstacles:
+        ax.add_patch(MplPolygon(o.vertices, closed=True, facecolor="0.75", edgecolor="0.3", lw=1, zorder=1))
+        c = o.vertices.mean(axis=0)
+        ax.text(c[0], c[1], o.name, ha="center", va="center", fontsize=7, color="0.2", zorder=2)
+
+
+def plot_run(result, path=None, *, title=None, straight=True):
+    """Fig. 5 for a single run (trajectories, heading, distances) or Fig. 8 for a fleet.
+
+    Returns the matplotlib Figure; writes it to ``path`` (PNG, SVG or PDF by extension) if given.
+    """
+    plt = _plt()
+    sc = result.scenario
+    n = len(sc.vehicles)
+    fleet = n > 2 and all(g != "scripted" for g in result.guidance) and all(v.sees == "all" for v in sc.vehicles)
+    R0 = sc.parameters.R0
+    if fleet:
+        fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
+    else:
+        fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+    ax = axes[0]
+    draw_obstacles(ax, sc)
+    P = result.positions
+    for i, v in enumerate(sc.vehicles):
+        lw = 2.0 if i == 0 else 1.2
+        ax.plot(P[:, i, 0], P[:, i, 1], lw=lw, label=f"{v.id} ({result.guidance[i]})", zorder=3)
+        ax.plot(*v.start, "o", ms=4, color="k", zorder=4)
+        ax.plot(*v.goal, "x", ms=6, color="k", zorder=4)
+    if straight and not fleet:
+        v0 = sc.vehicles[0]
+        ax.plot([v0.start[0], v0.goal[0]], [v0.start[1], v0.goal[1]], "k--", lw=0.8, label="ownship straight path")
+        if np.any(np.isfinite(result.estimates)):
+            for j in range(1, n):
+                e = result.estimates[:, j]
+                if np.any(np.isfinite(e)):
+                    ax.plot(e[:, 0], e[:, 1], ".", ms=1.5, alpha=0.4, label=f"{sc.vehicles[j].id} estimated")
+    ax.set_aspect("equal")
+    ax.set_xlabel("East (m)")
+    ax.set_ylabel("North (m)")
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(title or ("(a) Trajectories" if not fleet else f"(a) Trajectories of {n} UAVs"))
+    t = result.times
+    if fleet:
+        ax = axes[1]
+        for i in range(n):
+            for j in range(i + 1, n):
+                d = np.hypot(*(P[:, i] - P[:, j]).T)
+                ax.plot(t, d, lw=0.8)
+        ax.axhline(R0, ls="--", color="k", lw=1)
+        ax.set_xlabel("Time (s)")
+        ax.set_ylabel("Distance between UAVs (m)")
+        ax.set_ylim(0, min(ax.get_ylim()[1], 8 * R0 * 3))
+        ax.set_title(f"(b) {n * (n - 1) // 2} pairwise distances; R0 dashed")
+    else:
+        ax = axes[1]
+        for i, v in enumerate(sc.vehicles):
+            h = result.headings[:, i]
+            ok = np.isfinite(h)
+            ax.plot(t[ok], np.degrees(np.unwrap(h[ok])), label=v.id)
+        ax.set_xlabel("Time (s)")
+        ax.set_ylabel("Heading (deg)")
+        ax.legend(fontsize=7)
+        ax.set_title("(b) Heading angle")
+        ax = axes[2]
+        for j, o in enumerate(sc.obstacles):
+            ax.plot(t, result.distance_obstacles[:, j], label=o.name)
+        for j in range(1, n):
+            ax.plot(t, result.distance_vehicles[:, j], label=sc.vehicles[j].id, lw=1.5)
+        ax.axhline(R0, ls="--", color="k", lw=1, label=f"R0 = {R0:g} m")
+        ax.set_ylim(min(0, np.nanmin(result.distance_obstacles) if result.distance_obstacles.size else 0) - 5, 6 * R0)
+        ax.set_xlabel("Time (s)")
+        ax.set_ylabel("Distance (m)")
+        ax.legend(fontsize=7)
+        ax.set_title("(c) Distance to obstacles and intruders")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+        plt.close(fig)
+    return fig
