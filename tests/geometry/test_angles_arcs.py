@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -75,3 +76,24 @@ def test_union_is_idempotent(raw):
     arcs = [(s, s + L) for s, L in raw]
     once = arc_union(arcs)
     assert arc_union(once) == once or np.allclose(arc_union(once), once)
+
+
+@given(st.lists(arc, min_size=1, max_size=6))
+def test_merged_arcs_never_touch(raw):
+    arcs = [(s, s + L) for s, L in raw]
+    merged = arc_union(arcs)
+    if merged == [(-math.pi, math.pi)]:
+        return
+    ends = [e for _, e in merged]
+    starts = [s for s, _ in merged]
+    for e in ends:
+        for s in starts:
+            assert abs(wrap_angle(e - s)) > 1e-12
+
+
+def test_arc_across_pi_stays_one_arc():
+    # found by the fleet run: an arc ending past pi beside a nested arc must come back as one arc
+    merged = arc_union([(-1.78929321, -1.78929321 + 5.16795352), (0.20688542, 0.20688542 + 0.96574027)])
+    assert len(merged) == 1
+    s, e = merged[0]
+    assert s == pytest.approx(-1.78929321) and e == pytest.approx(wrap_angle(-1.78929321 + 5.16795352))

@@ -134,8 +134,10 @@ def test_degenerate_inputs():
     assert blocked_headings((0, 0), 5.0, polygons=[sq]) == [(-math.pi, math.pi)]
     # intruder exactly at the own ship: everything blocked
     assert blocked_headings((0, 0), 5.0, intruders=[((0.0, 0.0), (1.0, 0.0))]) == [(-math.pi, math.pi)]
-    # inside Rp, an intruder leaving at the own speed: no heading closes
-    assert blocked_headings((0, 0), 5.0, intruders=[((10.0, 0.0), (5.0, 0.0))]) == []
+    # inside Rp, an intruder leaving at the own speed: the headings that do not open the range at
+    # V (Rp - R) / Rp are blocked (recovery), here cos(theta) > 0.2
+    (s, e), = blocked_headings((0, 0), 5.0, intruders=[((10.0, 0.0), (5.0, 0.0))])
+    assert s == pytest.approx(-math.acos(0.2)) and e == pytest.approx(math.acos(0.2))
     # inside Rp, an intruder closing at the own speed: only flying straight away does not close
     assert blocked_headings((0, 0), 5.0, intruders=[((10.0, 0.0), (-5.0, 0.0))]) == [(-math.pi, math.pi)]
     assert blocked_headings((0, 0), 5.0) == []

@@ -21,8 +21,7 @@ SUBCOMMANDS = {
 }
 
 
-class UserError(Exception):
-    """An error in what the user asked for: one line, exit code 2."""
+from uavdaa.cli.errors import UserError  # noqa: E402  (re-exported: uavdaa.cli.main.UserError)
 
 
 def _user_error_types():

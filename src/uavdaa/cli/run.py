@@ -29,7 +29,7 @@ def _fmt(x, unit=""):
 
 
 def main(args):
-    from uavdaa.cli.main import UserError
+    from uavdaa.cli.errors import UserError
     from uavdaa.scenario.io import load_scenario
     from uavdaa.sim import simulate
 
@@ -79,7 +79,7 @@ def main(args):
 def _check_writable(path):
     import os
 
-    from uavdaa.cli.main import UserError
+    from uavdaa.cli.errors import UserError
 
     d = os.path.dirname(os.path.abspath(path)) or "."
     if not os.path.isdir(d):

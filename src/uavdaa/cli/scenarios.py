@@ -9,7 +9,7 @@ def add_arguments(p):
 def main(args):
     import json
 
-    from uavdaa.cli.main import UserError
+    from uavdaa.cli.errors import UserError
     from uavdaa.scenario.builtin import builtin_dict, builtin_names
 
     if args.show:

@@ -27,3 +27,246 @@ def atomic_write_bytes(path, data: bytes) -> None:
 
 def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+# ---------------------------------------------------------------- the result store
+#
+# A results folder DIR holds:
+#   DIR/results/part-<campaign>-<config hash>-<method>-<run>.parquet   one row per run (the dataset)
+#   DIR/.reference/part-...parquet     the unequipped reference runs (method 'straight') flown only
+#                                      for the risk ratios; the leading dot keeps them out of the dataset
+#                                      (pyarrow, and shell globs, skip names starting with '.' or '_')
+#   DIR/_summary/ ...                  summaries of `uavdaa montecarlo` (out of the dataset too)
+# Every part has the same fixed schema, so readers that take the schema from the first file (pyarrow,
+# polars, DuckDB) see every column. A part is written to a hidden temporary file and renamed, so a
+# kill at any moment leaves either the whole part or none; its name is the run's identity, so a
+# rerun can neither double nor lose a row.
+
+RESULTS_DIR = "results"
+REFERENCE_DIR = ".reference"
+SUMMARY_DIR = "_summary"
+
+# (column, arrow type) -- identity and bookkeeping, the campaign's varied parameters, then the metrics
+# of `SimResult.metrics()` under the names of `uavdaa run --json`.
+_ID_COLUMNS = [
+    ("campaign", "string"), ("method", "string"), ("run", "int64"), ("seed", "int64"),
+    ("config_hash", "string"), ("status", "string"), ("error", "string"), ("wall_time_s", "float64"),
+]
+PARAMETER_COLUMNS = [
+    ("sigma", "float64"), ("n_vehicles", "int64"), ("intruder_angle", "float64"), ("ring_radius", "float64"),
+    ("repetition", "int64"), ("encounter", "string"), ("nmac_radius_m", "float64"),
+]
+METRIC_COLUMNS = [
+    ("scenario", "string"),
+    ("min_separation_m", "float64"), ("min_separation_obstacles_m", "float64"),
+    ("min_separation_vehicles_m", "float64"), ("fleet_min_separation_m", "float64"),
+    ("fleet_min_separation_obstacles_m", "float64"), ("fleet_min_separation_vehicles_m", "float64"),
+    ("flight_time_s", "float64"), ("arrived", "bool"), ("fleet_arrived", "bool"), ("path_length_m", "float64"),
+    ("detour_ratio", "float64"), ("time_separation_lost_s", "float64"), ("loss_of_separation", "bool"),
+    ("nmac", "bool"), ("initial_separation_lost", "bool"), ("side_switches", "int64"),
+    ("compute_time_s", "float64"), ("fleet_compute_time_s", "float64"), ("decisions", "int64"),
+    ("fleet_decisions", "int64"), ("steps", "int64"), ("vehicles", "int64"), ("R0_m", "float64"),
+]
+RESULT_COLUMNS = _ID_COLUMNS + PARAMETER_COLUMNS + METRIC_COLUMNS
+# columns that measure the machine, not the flight: they differ between reruns and executors
+TIMING_COLUMNS = ("wall_time_s", "compute_time_s", "fleet_compute_time_s")
+
+
+class StoreError(Exception):
+    """The results folder cannot be used (missing, read-only, full); one line for the user."""
+
+
+def result_schema():
+    """The fixed Arrow schema of every result part."""
+    import pyarrow as pa
+
+    types = {"string": pa.string(), "int64": pa.int64(), "float64": pa.float64(), "bool": pa.bool_()}
+    return pa.schema([(name, types[typ]) for name, typ in RESULT_COLUMNS])
+
+
+def _part_name(campaign: str, config_hash: str, method: str, run: int) -> str:
+    return f"part-{campaign}-{config_hash}-{method}-{int(run):06d}.parquet"
+
+
+def _parse_part(name: str):
+    """(campaign, config_hash, method, run) of a part file name, or None."""
+    if not (name.startswith("part-") and name.endswith(".parquet")):
+        return None
+    parts = name[len("part-"):-len(".parquet")].rsplit("-", 3)
+    if len(parts) != 4 or not parts[3].isdigit():
+        return None
+    return parts[0], parts[1], parts[2], int(parts[3])
+
+
+def safe_name(text: str) -> str:
+    """A campaign or method name usable in a file name (letters, digits, '_', '.', '-')."""
+    out = "".join(c if (c.isalnum() or c in "_.-") else "_" for c in str(text)).strip(".")
+    if not out:
+        raise ValueError(f"campaign name {text!r}: needs at least one letter or digit")
+    return out
+
+
+class ResultStore:
+    """The Parquet store of a results folder: one file per run, written atomically.
+
+    Parameters
+    ----------
+    root : str or path
+        The results folder DIR; the dataset is ``DIR/results``, reference runs ``DIR/.reference``.
+    """
+
+    def __init__(self, root):
+        self.root = Path(root)
+        self.results = self.root / RESULTS_DIR
+        self.reference = self.root / REFERENCE_DIR
+
+    def _dir(self, reference: bool) -> Path:
+        return self.reference if reference else self.results
+
+    # -------------------------------------------------------------- setup
+    def prepare(self, *, min_free_bytes: int = 1 << 20) -> None:
+        """Create the folders, check they can be written, and remove stray temporary files.
+
+        Raises `StoreError` when the folder cannot be created or written or the disk is (nearly) full.
+        """
+        for d in (self.results, self.reference):
+            try:
+                d.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise StoreError(f"{self.root}: cannot create the results folder: {e.strerror or e}") from None
+        probe = self.results / f".probe-{os.getpid()}.tmp"
+        try:
+            with open(probe, "wb") as f:
+                f.write(b"\0" * 65536)
+                f.flush()
+                os.fsync(f.fileno())
+        except OSError as e:
+            raise StoreError(f"{self.root}: cannot write results here: {e.strerror or e}") from None
+        finally:
+            try:
+                probe.unlink()
+            except OSError:
+                pass
+        try:
+            import shutil
+
+            free = shutil.disk_usage(self.results).free
+        except OSError:
+            free = None
+        if free is not None and free < min_free_bytes:
+            raise StoreError(f"{self.root}: the disk is full ({free} bytes free)")
+        self.remove_temporary()
+
+    def remove_temporary(self) -> int:
+        """Delete temporary files left by an interrupted write (hidden ``.*.tmp``); return how many."""
+        n = 0
+        for d in (self.results, self.reference):
+            if not d.is_dir():
+                continue
+            for p in d.iterdir():
+                if p.name.startswith(".") and p.name.endswith(".tmp"):
+                    try:
+                        p.unlink()
+                        n += 1
+                    except OSError:
+                        pass
+        return n
+
+    # -------------------------------------------------------------- identities
+    def identities(self, *, reference: bool = False):
+        """Set of (campaign, config_hash, method, run) of the parts present."""
+        d = self._dir(reference)
+        if not d.is_dir():
+            return set()
+        out = set()
+        for p in d.iterdir():
+            ident = _parse_part(p.name)
+            if ident is not None:
+                out.add(ident)
+        return out
+
+    def discard_other_configs(self, campaign: str, config_hash: str) -> int:
+        """Remove the parts of ``campaign`` written with another configuration; return how many."""
+        n = 0
+        for reference in (False, True):
+            d = self._dir(reference)
+            if not d.is_dir():
+                continue
+            for p in d.iterdir():
+                ident = _parse_part(p.name)
+                if ident is not None and ident[0] == campaign and ident[1] != config_hash:
+                    p.unlink()
+                    n += 1
+        return n
+
+    # -------------------------------------------------------------- rows
+    def write_row(self, row: dict, *, reference: bool = False) -> Path:
+        """Write one run's row as its own Parquet part (atomically); return the part's path."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pylist([row], schema=result_schema())
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink)
+        path = self._dir(reference) / _part_name(row["campaign"], row["config_hash"], row["method"], row["run"])
+        atomic_write_bytes(path, sink.getvalue().to_pybytes())
+        return path
+
+    def read(self, *, reference: bool = False, campaigns=None):
+        """The rows as a pandas DataFrame (``campaigns``: names to keep), sorted by campaign, method, run."""
+        return read_parts(self._dir(reference), campaigns=campaigns)
+
+
+def read_parts(folder, *, campaigns=None):
+    """Read a folder of result parts into a pandas DataFrame with the fixed schema."""
+    import pyarrow.dataset as ds
+
+    folder = Path(folder)
+    schema = result_schema()
+    if folder.is_dir():
+        files = sorted(str(p) for p in folder.iterdir() if _parse_part(p.name) is not None
+                       and (campaigns is None or _parse_part(p.name)[0] in set(campaigns)))
+    else:
+        files = []
+    if files:
+        table = ds.dataset(files, format="parquet", schema=schema).to_table()
+    else:
+        table = schema.empty_table()
+    df = table.to_pandas()
+    if len(df):
+        df = df.sort_values(["campaign", "method", "run"], kind="stable").reset_index(drop=True)
+    return df
+
+
+def load_results(path, *, reference: bool = False):
+    """The result rows of a results folder as a pandas DataFrame.
+
+    Parameters
+    ----------
+    path : str or path
+        The folder given as ``--out`` (or its ``results`` subfolder).
+    reference : bool
+        Also include the unequipped reference runs (method ``straight``) flown for the risk ratios.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (campaign, method, run) with the columns of `RESULT_COLUMNS`.
+
+    Examples
+    --------
+    >>> load_results("no-such-folder").empty
+    True
+    """
+    import pandas as pd
+
+    p = Path(path)
+    if p.name == RESULTS_DIR and not (p / RESULTS_DIR).is_dir():
+        p = p.parent
+    store = ResultStore(p)
+    df = store.read()
+    if reference:
+        ref = store.read(reference=True)
+        if len(ref):
+            df = pd.concat([df, ref], ignore_index=True) if len(df) else ref
+    return df

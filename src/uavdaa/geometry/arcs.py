@@ -101,7 +101,7 @@ def union_kernel(starts, lengths, owners_lo, owners_hi, n):
     out_ohi[k] = chi
     k += 1
     # Join the piece ending at pi with the piece starting at -pi (wrap-around).
-    if k >= 2 and out_s[0] <= -math.pi and out_s[k - 1] + out_l[k - 1] >= math.pi:
+    if k >= 2 and out_s[0] <= -math.pi + 1e-12 and out_s[k - 1] + out_l[k - 1] >= math.pi - 1e-12:
         last = k - 1
         out_s[last] = out_s[last]
         out_l[last] = out_l[last] + out_l[0]

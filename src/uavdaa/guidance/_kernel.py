@@ -60,7 +60,7 @@ def polygon_band(px, py, xs, ys, R0):
         if i > 0:
             ub += wrap_scalar(b - b_prev)
             b_prev = b
-        a = HALF_PI
+        a = HALF_PI + math.asin(min(1.0, (R0 - R) / R0)) if R0 > 0.0 else HALF_PI
         if R > R0:
             a = math.asin(R0 / R)
         if ub - a < lo:
@@ -75,11 +75,12 @@ def polygon_band(px, py, xs, ys, R0):
             bq = math.atan2(qy - py, qx - px)
             ub += wrap_scalar(bq - b_prev)
             b_prev = bq
-            if ub - HALF_PI < lo:
-                lo = ub - HALF_PI
+            aq = HALF_PI + math.asin(min(1.0, (R0 - d) / R0))
+            if ub - aq < lo:
+                lo = ub - aq
                 R_lo = d
-            if ub + HALF_PI > hi:
-                hi = ub + HALF_PI
+            if ub + aq > hi:
+                hi = ub + aq
                 R_hi = d
     if hi - lo >= TWO_PI:
         return -math.pi, TWO_PI, R_lo, R_hi, dist, False
@@ -135,7 +136,7 @@ def intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l):
             out_l[0] = TWO_PI
             return 1
         beta = math.atan2(ry, rx)
-        k = (vix * rx + viy * ry) / (R * V)
+        k = (vix * rx + viy * ry) / (R * V) - min(1.0, (Rp - R) / Rp)
         if k >= 1.0:
             return 0
         if k <= -1.0:
@@ -223,6 +224,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     o_P = np.zeros(N)
     o_Rp = np.zeros(N)
     o_inside = np.zeros(M, dtype=np.bool_)
+    o_ahead = np.zeros(M, dtype=np.bool_)  # the band holds the current heading
     tmp_s = np.empty(2)
     tmp_l = np.empty(2)
     theta_way = math.atan2(wy - py, wx - px)
@@ -254,6 +256,9 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_clear[i] = R - Rp
         o_inside[i] = R <= Rp
         k = intruder_band(rx, ry, vix, viy, V, Rp, tmp_s, tmp_l)
+        for q in range(k):
+            if contains_kernel(tmp_s[q], tmp_l[q], phi):
+                o_ahead[i] = True
         # an intruder whose band holds the waypoint bearing but that is not met before the
         # waypoint is reached does not block it (interpretation note)
         blocks = False
@@ -282,13 +287,14 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_Rb[o] = R0
         o_clear[o] = dist - R0
         o_inside[o] = inside or dist <= R0
+        o_ahead[o] = contains_kernel(start, length, phi)
         if not inside and R_way + capture_radius < dist - R0:
             continue
         b_s[nb] = start
         b_l[nb] = length
         b_o[nb] = o
         nb += 1
-    return (b_s[:nb], b_l[:nb], b_o[:nb], o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside)
+    return (b_s[:nb], b_l[:nb], b_o[:nb], o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead)
 
 
 @numba.njit(cache=True)
@@ -335,24 +341,32 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     r_max = cfg[CFG_RMAX]
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
-    (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside) = collect_bands(
+    (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead) = collect_bands(
         px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         int_pos, int_vel, int_s, cfg[CFG_RC], R0, cfg[CFG_CAPTURE])
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way
     m_s, m_l, m_lo, m_hi = union_kernel(b_s, b_l, b_o, b_o, b_s.shape[0])
+    # Theorem 3's reachability: while the current heading is blocked by an object with clearance c,
+    # the turn out of its band must be done before c is flown, so the rate is at least |psi| V / c.
+    c_ahead = np.inf
+    for o in range(o_ahead.shape[0]):
+        if o_rec[o] and o_ahead[o] and o_clear[o] < c_ahead:
+            c_ahead = o_clear[o]
+    urgency = V / max(c_ahead, 1e-3) if c_ahead < np.inf else 0.0
     comp = -1
     for c in range(m_s.shape[0]):
         if contains_kernel(m_s[c], m_l[c], theta_way):
             comp = c
             break
     if comp < 0:
-        u = K * wrap_scalar(theta_way - phi)
+        psi = wrap_scalar(theta_way - phi)
+        u = math.copysign(min(max(K, urgency) * abs(psi), abs(psi) / dt), psi)
         if r_max > 0.0:
             u = min(max(u, -r_max), r_max)
         info[3] = theta_way
-        info[4] = wrap_scalar(theta_way - phi)
+        info[4] = psi
         return (u, CLEAR, NO_SIDE, -1, 0, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
     if m_l[comp] >= TWO_PI:
         # no safe heading: escape from the object with the least clearance
@@ -406,8 +420,8 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     else:
         V_d = V
     root = math.sqrt(max(R_d * R_d - Rb * Rb, 0.0))
-    root = max(root, 0.1 * Rb)
-    ff = V_d / root
+    root = max(root, 0.1 * Rb, 1e-9)
+    ff = max(V_d / root, urgency * abs(psi))
     u = math.copysign(min(ff, abs(psi) / dt), psi) + K * psi  # eq. (14), without overshoot
     if r_max > 0.0:
         u = min(max(u, -r_max), r_max)

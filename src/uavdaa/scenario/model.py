@@ -271,7 +271,9 @@ def _trajectory(d, path):
             _fail(f"{path}.sigma_xy", f"has {len(sig)} rows for {len(t)} times")
         if np.any(sig < 0):
             _fail(f"{path}.sigma_xy", "standard deviations must be non-negative")
-    return Trajectory(t=t - t[0], xy=xy, sigma_xy=sig)
+    if t[0] < 0:
+        _fail(f"{path}.t[0]", f"times are seconds from the scenario's start and may not be negative, got {t[0]}")
+    return Trajectory(t=t, xy=xy, sigma_xy=sig)
 
 
 def _vehicle(d, path):

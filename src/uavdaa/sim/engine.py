@@ -107,7 +107,9 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
     for i, law in enumerate(laws):
         if law is not None and hasattr(law, "plan"):
             memory[i] = law.plan(sc, i, guidance, seed=seed)
-    active = np.ones(n, dtype=bool)
+    # a recorded track enters the airspace at its first time
+    enters_at = np.array([v.trajectory.t[0] if v.trajectory is not None else 0.0 for v in sc.vehicles])
+    active = enters_at <= 0.0
     arrived_at = np.full(n, np.nan)
     must_arrive = np.array([not scripted[i] and (i == 0 or sees[i] == "all") for i in range(n)])
     steps_max = int(math.ceil(p.time_limit / dt - 1e-9))
@@ -218,6 +220,14 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
                 pos[i] = (nx[i], ny[i])
                 heading[i] = wrap_angle(nh[i])
                 vel[i] = (speed[i] * math.cos(heading[i]), speed[i] * math.sin(heading[i]))
+        for i in np.flatnonzero(~active & np.isnan(arrived_at) & (enters_at > 0.0) & (enters_at <= t + 1e-9)):
+            ppos, pvel, psig = sc.vehicles[i].trajectory.at(t)
+            pos[i], vel[i] = ppos, pvel
+            heading[i] = math.atan2(pvel[1], pvel[0])
+            speed[i] = float(np.hypot(*pvel))
+            if psig is not None:
+                extra_sigma[i] = psig
+            active[i] = True
         k += 1
         own_sep = metrics_at(k)
         if own_sep < R0 and active[0]:

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from .errors import ImportFormatError
 
+NO_DOC = object()  # "no parsed document given: read the file"
+
 
 def inner_name(path: str | os.PathLike) -> str:
     """The file's name without a trailing ``.gz`` (``rega_zh.json.gz`` -> ``rega_zh.json``)."""

@@ -28,7 +28,7 @@ from datetime import datetime, timezone
 
 import numpy as np
 
-from ._io import inner_name, load_json, read_text
+from ._io import NO_DOC, inner_name, load_json, read_text
 from .errors import ImportFormatError
 from .tracks import Track
 
@@ -37,6 +37,10 @@ __all__ = ["read_traffic_json", "read_opensky_csv"]
 _FT = 0.3048
 _KT = 1852.0 / 3600.0
 _EPOCH_UNITS = ((1e11, 1.0, "s"), (1e14, 1e-3, "ms"), (1e17, 1e-6, "us"), (math.inf, 1e-9, "ns"))
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
 
 
 def _number_or_nan(value) -> float:
@@ -117,7 +121,7 @@ def _group(samples: dict, filename: str, notes: list) -> list[Track]:
             kept.append(row)
         kept_by_icao[icao] = kept
     if duplicates:
-        notes = [*notes, f"{filename}: {duplicates} repeated sample times dropped"]
+        notes = [*notes, f"{filename}: {_count(duplicates, 'repeated sample time')} dropped"]
     tracks = []
     for icao, kept in kept_by_icao.items():
         t = np.array([r["t"] for r in kept])
@@ -139,7 +143,7 @@ def _group(samples: dict, filename: str, notes: list) -> list[Track]:
     return tracks
 
 
-def read_traffic_json(path: str | os.PathLike, *, _doc=None) -> list[Track]:
+def read_traffic_json(path: str | os.PathLike, *, _doc=NO_DOC) -> list[Track]:
     """Read ADS-B data saved by the ``traffic`` library as JSON (gzipped or not).
 
     Parameters
@@ -158,7 +162,7 @@ def read_traffic_json(path: str | os.PathLike, *, _doc=None) -> list[Track]:
     ImportFormatError
         Invalid or truncated (gzip) JSON, a record without icao24/timestamp, no positions at all.
     """
-    doc = load_json(path) if _doc is None else _doc
+    doc = load_json(path) if _doc is NO_DOC else _doc
     filename = inner_name(path)
     records = _traffic_records(doc, path)
     samples: dict[str, list] = {}
@@ -199,7 +203,7 @@ def read_traffic_json(path: str | os.PathLike, *, _doc=None) -> list[Track]:
         f"groundspeed kt, track deg; timestamps {'/'.join(sorted(units))} since the Unix epoch)"
     ]
     if skipped:
-        notes.append(f"{filename}: {skipped} records without a position skipped")
+        notes.append(f"{filename}: {_count(skipped, 'record')} without a position skipped")
     return _group(samples, filename, notes)
 
 
@@ -309,7 +313,7 @@ def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
         "lastposupdate when given)"
     ]
     if skipped:
-        notes.append(f"{filename}: {skipped} states without a position skipped")
+        notes.append(f"{filename}: {_count(skipped, 'state')} without a position skipped")
     if on_ground:
-        notes.append(f"{filename}: {on_ground} states are on the ground (kept)")
+        notes.append(f"{filename}: {_count(on_ground, 'state')} on the ground (kept)")
     return _group(samples, filename, notes)

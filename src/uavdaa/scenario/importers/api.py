@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ._io import inner_name, load_json, read_text
+from ._io import NO_DOC, inner_name, load_json, read_text
 from .adsb import read_opensky_csv, read_traffic_json
 from .encounters import read_daidalus, read_mitll
 from .errors import ImportFormatError
@@ -84,7 +84,9 @@ def _sniff_table(text: str) -> str | None:
 
 
 def detect_format(path: str | os.PathLike) -> tuple[str, object]:
-    """``(format name, parsed JSON or None)`` for a file, from its extension and content.
+    """``(format name, parsed JSON)`` for a file, from its extension and content.
+
+    The parsed JSON is returned so that it is not read twice; for a text table it is a placeholder.
 
     ``.daa`` / ``.xyz`` are DAIDALUS, ``.csv`` OpenSky; JSON (``.json``, ``.geojson``, optionally ``.gz``) is
     told apart by content: ``UASZoneList`` or zones whose ``geometry`` is a list -> ED-269; a
@@ -95,9 +97,9 @@ def detect_format(path: str | os.PathLike) -> tuple[str, object]:
     name = inner_name(path).lower()
     ext = Path(name).suffix
     if ext in (".daa", ".xyz"):
-        return "daidalus", None
+        return "daidalus", NO_DOC
     if ext == ".csv":
-        return "opensky_csv", None
+        return "opensky_csv", NO_DOC
     if ext in (".json", ".geojson"):
         doc = load_json(path)
         fmt = _sniff_json(doc)
@@ -113,7 +115,7 @@ def detect_format(path: str | os.PathLike) -> tuple[str, object]:
     else:
         fmt = _sniff_table(text)
         if fmt is not None:
-            return fmt, None
+            return fmt, NO_DOC
     raise ImportFormatError(path, f"cannot tell the format of this {ext or 'extensionless'} file (pass fmt= one of {', '.join(FORMATS)})")
 
 
@@ -151,7 +153,7 @@ def import_file(path: str | os.PathLike, *, origin=None, fmt: str | None = None,
     >>> import_file("H1_SUM.daa")["parameters"]["separation"]  # doctest: +SKIP
     'well_clear'
     """
-    doc = None
+    doc = NO_DOC
     if fmt is None:
         fmt, doc = detect_format(path)
     else:

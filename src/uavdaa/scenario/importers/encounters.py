@@ -32,7 +32,7 @@ import numpy as np
 from ._io import inner_name, read_text
 from .errors import ImportFormatError
 from .tracks import Track
-from .units import ANGLE, DIMENSIONLESS, LENGTH, SPEED, TIME, UNSPECIFIED, clean_unit, lookup_unit
+from .units import ANGLE, LENGTH, SPEED, TIME, UNSPECIFIED, clean_unit, lookup_unit
 
 __all__ = ["read_daidalus", "read_mitll"]
 
@@ -267,7 +267,7 @@ def _read_states(path, *, kind: str) -> list[Track]:
             lat, lon = math.degrees(values["lat"]), math.degrees(values["lon"])
             if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 360.0):
                 raise ImportFormatError(path, f"position lat {lat:g}, lon {lon:g} is out of range", line=lineno)
-            values["lat"], values["lon"] = lat, lon
+            values["lat"], values["lon"] = lat, (lon + 180.0) % 360.0 - 180.0  # 0-360 east -> -180..180
         if t < last_time:
             time_sorted = False
         elif t > last_time:

@@ -11,13 +11,18 @@ kilometres of its origin.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from pyproj import CRS, Geod, Transformer
 
 __all__ = ["LocalProjection", "chord_vertex_count", "chord_error", "geodesic_circle"]
 
-_GEOD = Geod(ellps="WGS84")
+
+
+@lru_cache(maxsize=1)
+def _geod() -> Geod:
+    return Geod(ellps="WGS84")
 
 
 class LocalProjection:
@@ -133,5 +138,5 @@ def geodesic_circle(center_lon: float, center_lat: float, radius: float, n: int)
     is the inscribed regular n-gon of the circle on the ellipsoid; it is not closed.
     """
     azimuths = np.arange(n) * (360.0 / n)
-    lon, lat, _ = _GEOD.fwd(np.full(n, float(center_lon)), np.full(n, float(center_lat)), azimuths, np.full(n, float(radius)))
+    lon, lat, _ = _geod().fwd(np.full(n, float(center_lon)), np.full(n, float(center_lat)), azimuths, np.full(n, float(radius)))
     return np.stack([np.asarray(lon, dtype=float), np.asarray(lat, dtype=float)], axis=-1)

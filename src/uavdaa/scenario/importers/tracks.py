@@ -450,6 +450,11 @@ def tracks_to_scenario(
             "; the file's per-sample position standard deviations are the intruders' sigma_xy "
             f"(for {', '.join(map(repr, sigma_sources))}), used in eq. (3)"
         )
+    if owners and owners[0].sigma_xy is not None:
+        sensor_note += (
+            f"; the ownship's own recorded sigmas (mean {float(np.mean(owners[0].sigma_xy)):.1f} m) are not carried: "
+            "the format has per-intruder sigma_xy only"
+        )
     about.append(sensor_note + ".")
     seen = set()
     for tr in tracks:

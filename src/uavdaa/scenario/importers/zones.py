@@ -33,7 +33,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LinearRing, Point, Polygon
 
-from ._io import inner_name, load_json
+from ._io import NO_DOC, inner_name, load_json
 from .errors import ImportFormatError
 from .geodesy import LocalProjection, chord_error, chord_vertex_count, geodesic_circle
 
@@ -94,8 +94,9 @@ class _Part:
     feature: int
     feature_name: str | None
     name: str
-    ring: np.ndarray
+    ring: np.ndarray | None
     source: str
+    circle: tuple | None = None  # ((lon, lat), radius m), polygonised in _to_zoneset
     restriction: str | None = None
     lower: float | None = None
     upper: float | None = None
@@ -210,8 +211,10 @@ def _ring(value, ctx: _Ctx) -> np.ndarray:
 
 def _polygon_rings(coordinates, ctx: _Ctx) -> tuple[np.ndarray, int]:
     """(exterior ring, number of holes) of GeoJSON Polygon coordinates."""
-    if not isinstance(coordinates, (list, tuple)) or not coordinates:
+    if coordinates is None or (isinstance(coordinates, (list, tuple)) and not coordinates):
         raise ctx.error("Polygon has no coordinates")
+    if not isinstance(coordinates, (list, tuple)):
+        raise ctx.error("Polygon coordinates are not a list of rings")
     exterior = _ring(coordinates[0], ctx)
     for hole in coordinates[1:]:
         _ring(hole, ctx)  # still check it is well formed
@@ -352,18 +355,20 @@ def _make_part(piece: dict, ctx: _Ctx, *, filename, identifier, name, restrictio
         source += f" {piece['label']}"
     part = _Part(
         feature=ctx.feature, feature_name=ctx.name, name=f"{name} {piece['label']}" if many else name,
-        ring=piece.get("ring"), source=source, restriction=restriction, lower=lower, upper=upper,
-        reference=reference,
+        ring=piece.get("ring"), source=source, circle=piece.get("circle"), restriction=restriction,
+        lower=lower, upper=upper, reference=reference,
     )
-    if "circle" in piece:
-        part.ring = None
-        part.remarks.append(("circle", piece["circle"]))
     if piece["holes"]:
         part.remarks.append(f"{piece['holes']} hole{'s' if piece['holes'] > 1 else ''} dropped, exterior kept")
     return part
 
 
 # ---------------------------------------------------------------------------------------------- ED-269
+
+
+def _has_horizontal_projection(geometry) -> bool:
+    volumes = geometry if isinstance(geometry, list) else [geometry]
+    return any(isinstance(v, dict) and "horizontalProjection" in v for v in volumes)
 
 
 def _ed269_zone_list(doc, path) -> list:
@@ -375,8 +380,8 @@ def _ed269_zone_list(doc, path) -> list:
             zones = doc["UASZoneList"]
         elif isinstance(doc.get("features"), list):
             zones = doc["features"]  # the schema's form: a list of UASZone objects
-        elif isinstance(doc.get("geometry"), (list, dict)) and "horizontalProjection" in str(doc.get("geometry"))[:10000]:
-            zones = [doc]
+        elif _has_horizontal_projection(doc.get("geometry")):
+            zones = [doc]  # a single UASZone
         else:
             raise top.error("no 'UASZoneList' or 'features' list of UASZone objects")
         if not isinstance(zones, list):
@@ -480,17 +485,15 @@ def _to_zoneset(parts: list[_Part], path, fmt: str, origin, chord_tolerance: flo
     notes: list[str] = []
     circles = 0
     for part in parts:
-        for remark in list(part.remarks):
-            if isinstance(remark, tuple) and remark[0] == "circle":
-                (lon, lat), radius = remark[1]
-                n = chord_vertex_count(radius, chord_tolerance)
-                part.ring = geodesic_circle(lon, lat, radius, n)
-                err = chord_error(radius, n)
-                part.remarks[part.remarks.index(remark)] = (
-                    f"circle r = {radius:.6g} m as an inscribed {n}-gon, chord error {err:.3g} m "
-                    f"(tolerance {chord_tolerance:g} m)"
-                )
-                circles += 1
+        if part.circle is not None:
+            (lon, lat), radius = part.circle
+            n = chord_vertex_count(radius, chord_tolerance)
+            part.ring = geodesic_circle(lon, lat, radius, n)
+            part.remarks.insert(0, (
+                f"circle r = {radius:.6g} m as an inscribed {n}-gon, chord error {chord_error(radius, n):.3g} m "
+                f"(tolerance {chord_tolerance:g} m)"
+            ))
+            circles += 1
     if origin is None:
         origin_lonlat = _centroid_lonlat([p.ring for p in parts])
         origin_from = "centroid"
@@ -521,10 +524,9 @@ def _to_zoneset(parts: list[_Part], path, fmt: str, origin, chord_tolerance: flo
             name = f"{name} #{used_names[part.name]}"
         used_names.setdefault(name, 1)
         source = part.source
-        text_remarks = [r for r in part.remarks if isinstance(r, str)]
-        if text_remarks:
-            source += "; " + "; ".join(text_remarks)
-        holes += sum(1 for r in text_remarks if "hole" in r)
+        if part.remarks:
+            source += "; " + "; ".join(part.remarks)
+        holes += sum(1 for r in part.remarks if "hole" in r)
         obstacle: dict = {"name": name, "vertices": vertices.tolist()}
         if part.restriction is not None:
             obstacle["restriction"] = part.restriction
@@ -552,7 +554,7 @@ def _to_zoneset(parts: list[_Part], path, fmt: str, origin, chord_tolerance: flo
 # ------------------------------------------------------------------------------------------- readers
 
 
-def read_geojson_zones(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=None) -> ZoneSet:
+def read_geojson_zones(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=NO_DOC) -> ZoneSet:
     """Read zones from a GeoJSON file (WGS84 lon/lat; Polygon, MultiPolygon, circles).
 
     Parameters
@@ -576,11 +578,11 @@ def read_geojson_zones(path: str | os.PathLike, *, origin=None, chord_tolerance:
     ImportFormatError
         Malformed JSON or GeoJSON, a non-area geometry, a polygon that self-intersects after projection.
     """
-    doc = load_json(path) if _doc is None else _doc
+    doc = load_json(path) if _doc is NO_DOC else _doc
     return _to_zoneset(_geojson_parts(doc, path, "geojson"), path, "geojson", origin, chord_tolerance)
 
 
-def read_ed318(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=None) -> ZoneSet:
+def read_ed318(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=NO_DOC) -> ZoneSet:
     """Read an EUROCAE ED-318 zone file: a GeoJSON FeatureCollection with ``layer`` limits.
 
     Names are the English entry of the multilingual ``name`` (else the first), the restriction is the
@@ -588,11 +590,11 @@ def read_ed318(path: str | os.PathLike, *, origin=None, chord_tolerance: float =
     geometry's ``layer`` (``uom`` m or ft). A ``Point`` with ``extent: {subType: Circle, radius}``
     (radius in metres) is a circle. Parameters, returns and errors as :func:`read_geojson_zones`.
     """
-    doc = load_json(path) if _doc is None else _doc
+    doc = load_json(path) if _doc is NO_DOC else _doc
     return _to_zoneset(_geojson_parts(doc, path, "ed318"), path, "ed318", origin, chord_tolerance)
 
 
-def read_ed269(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=None) -> ZoneSet:
+def read_ed269(path: str | os.PathLike, *, origin=None, chord_tolerance: float = 1.0, _doc=NO_DOC) -> ZoneSet:
     """Read a EUROCAE ED-269 zone file.
 
     Accepts the ``{"UASZoneList": [...]}`` form of the published samples, the schema's
@@ -603,7 +605,7 @@ def read_ed269(path: str | os.PathLike, *, origin=None, chord_tolerance: float =
     ``lower/upperVerticalReference``. Each volume becomes an obstacle. Parameters, returns and errors as
     :func:`read_geojson_zones`.
     """
-    doc = load_json(path) if _doc is None else _doc
+    doc = load_json(path) if _doc is NO_DOC else _doc
     return _to_zoneset(_ed269_parts(doc, path), path, "ed269", origin, chord_tolerance)
 
 

@@ -1,0 +1,5 @@
+import sys
+
+from uavdaa.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,480 @@
+"""Campaigns: many runs of one or more methods (intruder rings, noise repetitions, sweeps, encounter sets).
+
+A `Campaign` is a name, a tuple of runs (each a validated scenario dict and the parameter columns that
+describe it), the methods flown by the ownship, and a root seed. Run k of every method flies with the
+seed ``int(SeedSequence(seed).spawn(N)[k].generate_state(1)[0])``, so run k is reproducible alone and
+the methods meet the same noise (paired comparisons). Every campaign also flies the unequipped
+reference (method ``straight``) for the risk ratios unless it is among the methods; those rows are kept
+apart from the results (see `uavdaa.experiments.store`).
+
+`run_campaign` flies the runs not yet in the store on an executor and writes each row as it arrives,
+so a campaign that is interrupted (even by SIGKILL) and rerun ends with exactly the rows of an
+uninterrupted one.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+REFERENCE_METHOD = "straight"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a campaign: the scenario (a validated dict in the file format) and its parameter columns."""
+
+    scenario: dict
+    params: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A named set of runs flown by each of ``methods``.
+
+    Parameters
+    ----------
+    name : str
+        The campaign's name (the ``campaign`` column; letters, digits, '_', '.', '-').
+    runs : tuple of RunSpec
+        The runs, in order; run k is the k-th.
+    methods : tuple of str
+        Guidance laws of the ownship (names of `uavdaa.guidance.registry`).
+    seed : int
+        Root seed; run k's seed is spawned from it.
+    reference : str or None
+        The unequipped method flown for the risk ratios (``"straight"``), or None for none.
+    filter : str or None
+        Override of the sensor filter.
+    kind : str
+        What the runs are ("intruder-ring", "repetitions", "sweep", "encounters", "fleet", ...).
+    keep_results : bool
+        Always fly the runs (no resume) and hand the `SimResult` objects back (for figures of single runs).
+    """
+
+    name: str
+    runs: tuple
+    methods: tuple = ("dgc",)
+    seed: int = 0
+    reference: str | None = REFERENCE_METHOD
+    filter: str | None = None
+    kind: str = "runs"
+    about: str = ""
+    keep_results: bool = False
+
+    def __post_init__(self):
+        from uavdaa.experiments.store import safe_name
+
+        if safe_name(self.name) != self.name:
+            raise ValueError(f"campaign name {self.name!r}: use letters, digits, '_', '.' and '-' only")
+        if not self.methods:
+            raise ValueError(f"campaign {self.name!r}: needs at least one method")
+        if len(set(self.methods)) != len(self.methods):
+            raise ValueError(f"campaign {self.name!r}: a method is listed twice ({', '.join(self.methods)})")
+        if not self.runs:
+            raise ValueError(f"campaign {self.name!r}: has no runs")
+        if int(self.seed) < 0:
+            raise ValueError(f"campaign {self.name!r}: seed must be non-negative, got {self.seed}")
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def n_runs(self) -> int:
+        return len(self.runs)
+
+    def seeds(self) -> list[int]:
+        """The integer seed of each run, from `numpy.random.SeedSequence(seed).spawn`."""
+        return run_seeds(self.seed, len(self.runs))
+
+    def reference_methods(self) -> tuple:
+        """The reference method when it has to be flown besides the methods (else empty)."""
+        if self.reference is None or self.reference in self.methods:
+            return ()
+        return (self.reference,)
+
+    def config_hash(self) -> str:
+        """12 hex digits identifying everything that decides the rows except the list of methods."""
+        doc = {"v": 1, "name": self.name, "seed": int(self.seed), "filter": self.filter,
+               "runs": [[r.scenario, r.params] for r in self.runs]}
+        text = json.dumps(doc, sort_keys=True, separators=(",", ":"), allow_nan=True)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:12]
+
+    def tasks(self, config_hash: str | None = None) -> list[dict]:
+        """One task per (run, method), run by run; reference runs flagged ``reference=True``."""
+        h = config_hash or self.config_hash()
+        seeds = self.seeds()
+        out = []
+        for k, (r, s) in enumerate(zip(self.runs, seeds)):
+            for m, ref in [(m, False) for m in self.methods] + [(m, True) for m in self.reference_methods()]:
+                out.append({"campaign": self.name, "config_hash": h, "method": m, "run": k, "seed": s,
+                            "scenario": r.scenario, "params": dict(r.params), "filter": self.filter,
+                            "reference": ref, "keep_result": self.keep_results})
+        return out
+
+    def check_methods(self) -> None:
+        """Raise ValueError naming the first method that is unknown or not available."""
+        from uavdaa.guidance.registry import law_class
+
+        for m in tuple(self.methods) + self.reference_methods():
+            law_class(m)
+
+
+def run_seeds(seed: int, n: int) -> list[int]:
+    """Seeds of runs 0..n-1: ``int(SeedSequence(seed).spawn(n)[k].generate_state(1)[0])``."""
+    return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(int(seed)).spawn(int(n))]
+
+
+# ---------------------------------------------------------------------- building campaigns
+def _canonical(d: dict, where: str = "") -> dict:
+    """Validate a scenario dict and return it in the canonical form of `scenario_to_dict`."""
+    from uavdaa.scenario.model import scenario_from_dict, scenario_to_dict
+
+    return scenario_to_dict(scenario_from_dict(d, where=where))
+
+
+def _base_dict(scenario, overrides=()) -> dict:
+    from uavdaa.scenario.io import load_scenario
+
+    return load_scenario(scenario, overrides=list(overrides)).to_dict()
+
+
+def intruder_ring_campaign(scenario="paper", n: int = 100, *, radius: float | None = None, methods=("dgc",),
+                           seed: int = 0, name: str = "montecarlo", overrides=(), filter=None,
+                           reference=REFERENCE_METHOD) -> Campaign:
+    """The paper's Monte-Carlo campaign (Table 2): one intruder per run, starting around a ring.
+
+    Run k replaces the scenario's other vehicles by one intruder that starts at angle 2 pi k / n on the
+    circle of radius ``radius`` about the origin and flies to the opposite point at the ownship's speed,
+    avoiding the obstacles with DGC and ignoring the ownship (``sees: obstacles``), as in the paper
+    (Section 4.1).
+
+    Parameters
+    ----------
+    scenario : str, dict or Scenario
+        The base scenario (its ownship and obstacles are kept).
+    n : int
+        Number of runs (intruder start angles).
+    radius : float, optional
+        Ring radius (m); default the ownship's start distance from the origin (693 m for ``paper``).
+    methods : sequence of str
+        The ownship's guidance laws.
+    seed : int
+        Root seed of the runs.
+    name : str
+        The campaign's name.
+    overrides : sequence of str
+        ``key.path=value`` overrides of the base scenario.
+
+    Returns
+    -------
+    Campaign
+
+    Examples
+    --------
+    >>> c = intruder_ring_campaign("paper", 4)
+    >>> [round(r.params["intruder_angle"], 3) for r in c.runs]
+    [0.0, 1.571, 3.142, 4.712]
+    """
+    n = int(n)
+    if n < 1:
+        raise ValueError(f"--intruder-ring: need at least one intruder, got {n}")
+    base = _base_dict(scenario, overrides)
+    own = base["vehicles"][0]
+    R = float(np.hypot(*own["start"])) if radius is None else float(radius)
+    if not R > 0:
+        raise ValueError(f"--ring-radius: must be positive, got {R:g} (the ownship starts at the origin: give --ring-radius)")
+    ids = {own["id"]}
+    iid = "intruder" if "intruder" not in ids else "intruder1"
+    runs = []
+    for k in range(n):
+        a = 2 * math.pi * k / n
+        start = [R * math.cos(a), R * math.sin(a)]
+        d = copy.deepcopy(base)
+        d["vehicles"] = [own, {"id": iid, "start": start, "goal": [-start[0], -start[1]], "speed": own["speed"],
+                               "guidance": "dgc", "sees": "obstacles"}]
+        runs.append(RunSpec(_canonical(d, where=f"intruder {k} (angle {math.degrees(a):.1f} deg)"),
+                            {"intruder_angle": a, "ring_radius": R}))
+    return Campaign(name=name, runs=tuple(runs), methods=tuple(methods), seed=seed, filter=filter,
+                    reference=reference, kind="intruder-ring",
+                    about=f"{n} intruders evenly spaced on a ring of radius {R:g} m, each flying to the opposite point")
+
+
+def repeat_campaign(scenario, runs: int = 10, *, methods=("dgc",), seed: int = 0, name: str = "montecarlo",
+                    overrides=(), filter=None, reference=REFERENCE_METHOD) -> Campaign:
+    """The scenario flown ``runs`` times with fresh sensor noise (run k's spawned seed)."""
+    runs = int(runs)
+    if runs < 1:
+        raise ValueError(f"--runs: need at least one run, got {runs}")
+    base = _canonical(_base_dict(scenario, overrides))
+    specs = tuple(RunSpec(base, {"repetition": k}) for k in range(runs))
+    return Campaign(name=name, runs=specs, methods=tuple(methods), seed=seed, filter=filter, reference=reference,
+                    kind="repetitions", about=f"{base['name']} flown {runs} times with fresh sensor noise")
+
+
+def sweep_campaign(scenario, key: str, values, repetitions: int, *, column: str, methods=("dgc",), seed: int = 0,
+                   name: str = "sweep", overrides=(), filter=None, reference=REFERENCE_METHOD) -> Campaign:
+    """The scenario with ``key`` (a ``key.path``) set to each of ``values``, ``repetitions`` runs each.
+
+    Run ``i * repetitions + r`` is value i, repetition r; ``column`` names the parameter column.
+    """
+    from uavdaa.scenario.io import apply_overrides
+
+    repetitions = int(repetitions)
+    if repetitions < 1:
+        raise ValueError(f"repetitions: need at least one, got {repetitions}")
+    base = _base_dict(scenario, overrides)
+    specs = []
+    for v in values:
+        d = _canonical(apply_overrides(base, [(key.split("."), v)]), where=f"{key}={v}")
+        for r in range(repetitions):
+            specs.append(RunSpec(d, {column: v, "repetition": r}))
+    return Campaign(name=name, runs=tuple(specs), methods=tuple(methods), seed=seed, filter=filter,
+                    reference=reference, kind="sweep",
+                    about=f"{base['name']} with {key} in {list(values)}, {repetitions} repetitions each")
+
+
+SCENARIO_SUFFIXES = (".json", ".yaml", ".yml")
+
+
+def encounter_files(folder) -> list[Path]:
+    """The files of an encounter-set folder, sorted by name (hidden files left out)."""
+    folder = Path(folder)
+    return sorted(p for p in folder.iterdir() if p.is_file() and not p.name.startswith((".", "_")))
+
+
+def read_encounter(path, *, overrides=()) -> dict | None:
+    """One encounter file as a scenario dict: a scenario file, or any format the importers read.
+
+    Returns None for a file that is neither (e.g. a README).
+    """
+    from uavdaa.scenario.io import apply_overrides, read_scenario_file
+    from uavdaa.scenario.model import FORMAT
+
+    path = Path(path)
+    d = None
+    if path.suffix.lower() in SCENARIO_SUFFIXES:
+        d = read_scenario_file(path)
+        if not (isinstance(d, dict) and d.get("format") == FORMAT):
+            d = None
+    if d is None:
+        try:
+            from uavdaa.scenario.importers import ImportFormatError, detect_format, import_file
+        except ImportError:
+            return None
+        try:
+            detect_format(path)
+        except ImportFormatError:
+            return None
+        d = import_file(path)
+    return apply_overrides(d, overrides) if overrides else d
+
+
+def encounter_set_campaign(folder, *, methods=("dgc",), seed: int = 0, name: str = "montecarlo", overrides=(),
+                           filter=None, reference=REFERENCE_METHOD) -> Campaign:
+    """One run per encounter file of ``folder`` (scenario files, or files the importers read), by name."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: no such folder")
+    specs = []
+    skipped = []
+    for p in encounter_files(folder):
+        d = read_encounter(p, overrides=overrides)
+        if d is None:
+            skipped.append(p.name)
+            continue
+        specs.append(RunSpec(_canonical(d, where=str(p)), {"encounter": p.name}))
+    if not specs:
+        raise ValueError(f"{folder}: no scenario or encounter files"
+                         + (f" (not recognised: {', '.join(skipped[:5])})" if skipped else ""))
+    about = f"{len(specs)} encounters from {folder}"
+    if skipped:
+        about += f" ({len(skipped)} files not recognised: {', '.join(skipped[:5])}{'...' if len(skipped) > 5 else ''})"
+    return Campaign(name=name, runs=tuple(specs), methods=tuple(methods), seed=seed, filter=filter,
+                    reference=reference, kind="encounters", about=about)
+
+
+# ---------------------------------------------------------------------- one run
+def execute_task(task: dict) -> dict:
+    """Fly one task and return its row; a run whose guidance raises becomes a row with status 'failed'.
+
+    The row has the columns of `uavdaa.experiments.store.RESULT_COLUMNS` plus ``_reference`` (where it
+    is stored) and, for campaigns with ``keep_results``, ``_result`` (the `SimResult`).
+    """
+    from uavdaa.scenario.model import scenario_from_dict
+    from uavdaa.sim.engine import simulate
+
+    row = {k: task[k] for k in ("campaign", "method", "run", "seed", "config_hash")}
+    row.update(task["params"])
+    row["scenario"] = task["scenario"].get("name")
+    t0 = time.perf_counter()
+    result = None
+    try:
+        sc = scenario_from_dict(task["scenario"])
+        p = sc.parameters
+        row.setdefault("sigma", p.sensor.sigma)
+        row.setdefault("n_vehicles", len(sc.vehicles))
+        row.setdefault("nmac_radius_m", p.nmac_radius)
+        result = simulate(sc, method=task["method"], seed=task["seed"], filter=task.get("filter"))
+        m = result.metrics()
+        for k in ("method", "seed"):
+            m.pop(k, None)
+        row.update(m)
+        row["status"] = "ok"
+        row["error"] = None
+    except Exception as e:  # noqa: BLE001 - a failed run is a row, the campaign goes on
+        row["status"] = "failed"
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else ""
+        row["error"] = f"{type(e).__name__}: {msg}" if msg else type(e).__name__
+    row["wall_time_s"] = time.perf_counter() - t0
+    row["_reference"] = bool(task["reference"])
+    if task.get("keep_result"):
+        row["_result"] = result
+    return row
+
+
+# ---------------------------------------------------------------------- running
+def _progress_bar(total, progress, desc):
+    from tqdm.auto import tqdm
+
+    disable = None if progress is None else (not progress)  # None: shown only on a terminal
+    return tqdm(total=total, desc=desc, unit="run", disable=disable, file=sys.stderr, dynamic_ncols=True,
+                smoothing=0.1)
+
+
+@dataclass
+class CampaignRun:
+    """What `run_campaigns` did: the rows of each campaign (results and reference) and the counts."""
+
+    campaigns: list
+    results: object  # pandas DataFrame
+    reference: object  # pandas DataFrame
+    flown: int = 0
+    skipped: int = 0
+    failed: int = 0
+    discarded: int = 0
+    wall_time_s: float = 0.0
+    sim_results: dict = field(default_factory=dict)  # (campaign, method, run) -> SimResult (keep_results)
+    executor: str = ""
+
+
+def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=None, progress=None,
+                  log=None) -> CampaignRun:
+    """Fly every run of ``campaigns`` not yet stored in ``out`` on one executor; see `run_campaign`."""
+    from uavdaa.experiments.executors import make_executor
+    from uavdaa.experiments.store import ResultStore
+
+    campaigns = [campaigns] if isinstance(campaigns, Campaign) else list(campaigns)
+    names = [c.name for c in campaigns]
+    if len(set(names)) != len(names):
+        raise ValueError(f"campaign names must differ, got {names}")
+    for c in campaigns:
+        c.check_methods()
+    log = log or (lambda msg: None)
+    store = ResultStore(out)
+    store.prepare()
+    t0 = time.perf_counter()
+    pending, skipped, discarded = [], 0, 0
+    hashes = {}
+    done = {False: store.identities(), True: store.identities(reference=True)}
+    for c in campaigns:
+        h = hashes[c.name] = c.config_hash()
+        n = store.discard_other_configs(c.name, h)
+        if n:
+            discarded += n
+            log(f"{out}: campaign {c.name!r} has a new configuration; removed {n} rows of the previous one")
+            done = {False: store.identities(), True: store.identities(reference=True)}
+        for t in c.tasks(h):
+            if not c.keep_results and (c.name, h, t["method"], t["run"]) in done[t["reference"]]:
+                skipped += 1
+            else:
+                pending.append(t)
+    # figure runs first (their results are wanted), then the rest in order
+    pending.sort(key=lambda t: not t["keep_result"])
+    run = CampaignRun(campaigns=campaigns, results=None, reference=None, skipped=skipped, discarded=discarded)
+    if skipped:
+        log(f"{out}: {skipped} runs already done, {len(pending)} to fly")
+    if pending:
+        ex = make_executor(executor, workers=workers, scheduler=scheduler) if isinstance(executor, str) else executor
+        run.executor = repr(ex)
+        owned = isinstance(executor, str)
+        try:
+            if owned:
+                ex.__enter__()
+            desc = campaigns[0].name if len(campaigns) == 1 else "campaigns"
+            with _progress_bar(len(pending), progress, desc) as bar:
+                for row in ex.map(execute_task, pending):
+                    ref = row.pop("_reference")
+                    res = row.pop("_result", None)
+                    store.write_row(row, reference=ref)
+                    if res is not None:
+                        run.sim_results[(row["campaign"], row["method"], row["run"])] = res
+                    run.flown += 1
+                    if row["status"] != "ok":
+                        run.failed += 1
+                        bar.write(f"{row['campaign']} {row['method']} run {row['run']} failed: {row['error']}",
+                                  file=sys.stderr)
+                    bar.update()
+        finally:
+            if owned:
+                ex.__exit__(None, None, None)
+    run.wall_time_s = time.perf_counter() - t0
+    res_df = store.read(campaigns=names)
+    ref_df = store.read(reference=True, campaigns=names)
+    run.results = _select(res_df, campaigns, hashes, reference=False)
+    run.reference = _select(ref_df, campaigns, hashes, reference=True)
+    return run
+
+
+def _select(df, campaigns, hashes, *, reference):
+    import pandas as pd
+
+    parts = []
+    for c in campaigns:
+        methods = c.reference_methods() if reference else c.methods
+        sel = df[(df["campaign"] == c.name) & (df["config_hash"] == hashes[c.name]) & df["method"].isin(methods)]
+        parts.append(sel)
+    out = pd.concat(parts, ignore_index=True) if parts else df.iloc[:0]
+    return out.reset_index(drop=True)
+
+
+def run_campaign(campaign, out, *, executor="local", workers=None, scheduler=None, progress=None, log=None,
+                 reference: bool = False):
+    """Fly a campaign (or several) into the results folder ``out`` and return its rows.
+
+    Runs already stored (same campaign, method, run and configuration hash) are skipped, so rerunning
+    an interrupted campaign completes it; rows of the same campaign name with another configuration
+    are removed first (and ``log`` is told). Each row is written as it arrives.
+
+    Parameters
+    ----------
+    campaign : Campaign or list of Campaign
+    out : str or path
+        The results folder (created; checked writable before any run starts).
+    executor : {"local", "dask"} or executor object
+        Local processes (``workers``; 1 runs in this process) or Dask (``scheduler`` address, or a
+        `LocalCluster`), or any object with ``map(fn, tasks)``.
+    workers : int, optional
+        Number of workers (default ``os.cpu_count()``).
+    progress : bool, optional
+        Show a progress bar; default only when stderr is a terminal.
+    reference : bool
+        Also return the reference rows (method ``straight``) flown for the risk ratios.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The campaign's result rows (``run_campaigns`` returns more detail).
+    """
+    import pandas as pd
+
+    r = run_campaigns(campaign, out, executor=executor, workers=workers, scheduler=scheduler, progress=progress,
+                      log=log)
+    if reference and len(r.reference):
+        return pd.concat([r.results, r.reference], ignore_index=True)
+    return r.results

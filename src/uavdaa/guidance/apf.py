@@ -1,0 +1,170 @@
+"""Artificial potential field (APF), the paper's first benchmark: eq. (23).
+
+Lee, Shin and Tsourdos write the APF law directly as a heading rate (Section 4.1, eq. 23)::
+
+    u = k_way psi_way (exp(-R_way / R0) + 1)
+        - sum_i k_in  psi_in_i     exp(-R_in_i / R0)
+        - sum_j k_obs psi_j,centre exp(-(R_j,centre - r_j) / R0)
+
+with psi_* the bearing of the object relative to the current heading, W(bearing - heading) (eq. 5).
+Following ``design/paper-interpretation.md`` (Benchmarks): k_way = 1; the step h(.) of Table 1 switches
+a repulsive term on only inside its range, k_in = 1 while R_in < 55 m and k_obs = 1 while
+R_centre - r_j < 75 m (else 0); obstacles are circles of radius r_j (the largest centroid-vertex
+distance, `PolygonSet.radius`) about their vertex centroids (`PolygonSet.centroids`), because
+"conventional APF can consider only circular/ellipsoidal obstacles". The law uses the perceived
+(filtered) intruder positions. See ``docs/baselines.md``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+
+DEFAULTS = dict(
+    k_way=1.0,
+    k_in=1.0,
+    k_obs=1.0,
+    R0=50.0,
+    intruder_range=55.0,
+    obstacle_range=75.0,
+    turn_rate_limit=None,
+)
+
+
+def apf_heading_rate(position, heading, goal, *, intruder_positions=(), obstacle_centres=(), obstacle_radii=(),
+                     k_way=1.0, k_in=1.0, k_obs=1.0, R0=50.0, intruder_range=55.0, obstacle_range=75.0):
+    """Heading rate of the paper's potential-field law, eq. (23).
+
+    Parameters
+    ----------
+    position : (2,) array_like
+        Own position (m).
+    heading : float
+        Own heading phi (rad, from +x counter-clockwise).
+    goal : (2,) array_like
+        Waypoint (m).
+    intruder_positions : (N, 2) array_like
+        (Estimated) intruder positions (m).
+    obstacle_centres : (J, 2) array_like
+        Centres of the circular obstacle models (m).
+    obstacle_radii : (J,) array_like
+        Their radii r_j (m).
+    k_way, k_in, k_obs : float
+        Gains of the attractive and the two repulsive terms (Table 1: 1).
+    R0 : float
+        Length scale of the exponentials, the minimum separation (m), 50.
+    intruder_range : float
+        k_in acts only while R_in < intruder_range (Table 1: 55 m).
+    obstacle_range : float
+        k_obs acts only while R_centre - r_j < obstacle_range (Table 1: 75 m).
+
+    Returns
+    -------
+    float
+        u (rad/s), unlimited.
+
+    Notes
+    -----
+    Eq. (23) with psi = W(bearing - phi) (eq. 5). At the goal itself (R_way = 0) the attractive
+    bearing is taken as 0 (no pull); an object exactly at the own position has bearing 0 too.
+
+    Examples
+    --------
+    >>> apf_heading_rate((0, 0), 0.0, (1000, 0))
+    0.0
+    >>> round(apf_heading_rate((0, 0), 0.0, (0, 1000)), 6)  # pi/2 * (exp(-20) + 1)
+    1.570796
+    """
+    p = np.asarray(position, dtype=float).reshape(2)
+    d = np.asarray(goal, dtype=float).reshape(2) - p
+    R_way = math.hypot(d[0], d[1])
+    psi_way = _relative_bearing(d, heading) if R_way > 0.0 else 0.0
+    u = k_way * psi_way * (math.exp(-R_way / R0) + 1.0)
+    q = np.asarray(intruder_positions, dtype=float).reshape(-1, 2)
+    if q.shape[0]:
+        r = q - p
+        R = np.hypot(r[:, 0], r[:, 1])
+        on = R < intruder_range
+        if np.any(on):
+            psi = _relative_bearing(r[on], heading)
+            u -= float(np.sum(k_in * psi * np.exp(-R[on] / R0)))
+    c = np.asarray(obstacle_centres, dtype=float).reshape(-1, 2)
+    if c.shape[0]:
+        rad = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+        r = c - p
+        gap = np.hypot(r[:, 0], r[:, 1]) - rad
+        on = gap < obstacle_range
+        if np.any(on):
+            psi = _relative_bearing(r[on], heading)
+            u -= float(np.sum(k_obs * psi * np.exp(-gap[on] / R0)))
+    return float(u)
+
+
+def _relative_bearing(r, heading):
+    """W(atan2(r) - heading) for (2,) or (n, 2) vectors, in [-pi, pi)."""
+    r = np.asarray(r, dtype=float)
+    b = np.arctan2(r[..., 1], r[..., 0]) - heading
+    out = np.mod(b + math.pi, 2.0 * math.pi) - math.pi
+    out = np.where(out >= math.pi, out - 2.0 * math.pi, out)
+    return out if out.ndim else float(out)
+
+
+class APF:
+    """The paper's artificial-potential-field benchmark, eq. (23).
+
+    Parameters (keyword-only)
+    -------------------------
+    k_way, k_in, k_obs : float
+        Gains (Table 1: 1, and h(.) switches the repulsive ones).
+    R0 : float
+        Length scale of the exponentials (m), 50.
+    intruder_range : float
+        Range (m) below which an intruder repels, 55.
+    obstacle_range : float
+        Gap R_centre - r_j (m) below which an obstacle's circle repels, 75.
+    turn_rate_limit : float or None
+        |u| is clipped to this (rad/s); None for no limit (the paper's simulations).
+    """
+
+    name = "apf"
+
+    def __init__(self, **params):
+        p = check_params(type(self).__name__, params, DEFAULTS)
+        for key in ("R0", "intruder_range", "obstacle_range"):
+            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
+                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        for key in ("k_way", "k_in", "k_obs"):
+            if not (isinstance(p[key], (int, float)) and math.isfinite(p[key])):
+                raise ValueError(f"{key}: must be a finite number, got {p[key]!r}")
+        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
+            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        self.params = p
+
+    @classmethod
+    def from_parameters(cls, p, **overrides):
+        """An APF configured from a scenario's `Parameters` (Table 1 gains; R0, rate limit)."""
+        kw = dict(R0=p.R0, turn_rate_limit=p.turn_rate_limit)
+        kw.update(overrides)
+        return cls(**kw)
+
+    def __repr__(self):
+        return f"APF({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+    def command(self, own: OwnState, world: Perception, memory=None) -> Command:
+        """Heading rate (rad/s) of eq. (23) from the perceived intruders and the obstacle circles."""
+        p = self.params
+        poly = world.polygons
+        u = apf_heading_rate(
+            own.position, own.heading, own.goal,
+            intruder_positions=world.intruder_positions,
+            obstacle_centres=poly.centroids if len(poly) else (),
+            obstacle_radii=poly.radius if len(poly) else (),
+            k_way=p["k_way"], k_in=p["k_in"], k_obs=p["k_obs"], R0=p["R0"],
+            intruder_range=p["intruder_range"], obstacle_range=p["obstacle_range"],
+        )
+        r = p["turn_rate_limit"]
+        if r is not None:
+            u = max(-r, min(r, u))
+        return Command(heading_rate=float(u))

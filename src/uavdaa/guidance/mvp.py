@@ -1,0 +1,284 @@
+"""Modified Voltage Potential (MVP) heading resolution, as BlueSky implements it.
+
+A baseline the paper does not have. It follows Hoekstra, Ruigrok and van Gent (2002) as coded in
+BlueSky (``bluesky/traffic/asas/statebased.py`` for detection, ``mvp.py`` for resolution and
+``resolution.py`` for the resumption of navigation), in the horizontal plane, with heading-only
+resolution (BlueSky's ``RMETHH HDG``: keep the speed, take the new track):
+
+1. State-based detection: for each (perceived) intruder, relative position d = p_i - p and velocity
+   v_rel = v_i - v, t_cpa = -(d . v_rel) / |v_rel|^2, d_cpa = |d + v_rel t_cpa|. A conflict is
+   d_cpa < R0 with the entry time t_in = t_cpa - sqrt(R0^2 - d_cpa^2) / |v_rel| below the
+   look-ahead time and the exit time t_out > 0.
+2. MVP per conflict: the miss vector at CPA, d_cpa_vec = d + v_rel t_cpa, is pushed out to the
+   protected zone times the resolution margin factor (``resofach``): dv = i_H d_cpa_vec / (|t_cpa| |d_cpa|)
+   with the intrusion i_H = f R0 - |d_cpa|, and, when the intruder is outside f R0 and |d_cpa| < |d|,
+   BlueSky's "erratum" correction (f R0 / cos(asin(f R0 / |d|) - asin(|d_cpa| / |d|)) - |d_cpa|) in place
+   of i_H. Head-on (|d_cpa| <= 10 m): |d_cpa| = 10 m along the line of sight turned clockwise
+   (BlueSky's exception handler), which resolves to the left. The ownship takes v - sum of dv over
+   its conflicts (non-cooperative: no halving, the intruder does not help).
+3. Heading only: new heading = direction of the new velocity; speed unchanged.
+4. Resumption (BlueSky ``resumenav``): a pair stays in resolution until it is past CPA
+   (d . v_rel > 0), out of loss of separation and not "bouncing" (tracks within 30 deg and |d| < f R0).
+   While in resolution with no current conflict, BlueSky's autopilot holds the ASAS track, which
+   (with the resolution recomputed from the current state) is the current heading: u = 0. Out of
+   resolution the law steers to the waypoint.
+
+The heading is tracked with u = K W(theta* - phi), |u| <= r_max (BlueSky's aircraft turn at a
+bank-limited rate; the paper's vehicles turn freely).
+
+Polygons: BlueSky's MVP has none. Here each polygon's nearest boundary point is a static intruder
+(velocity zero) with the same protected radius R0, detected and resolved like any intruder
+(pair name ``polygon:<name>``). Inside a polygon (after a failure) the law flies straight out to the
+nearest boundary point (mode 'escape'). This is the simplest extension, documented in
+``docs/baselines.md``; it does not see a polygon's extent beyond its nearest point.
+
+Defaults: protected zone R0 = 50 m (the paper's); resolution margin 1.05 (BlueSky's ``asas_marh``
+in current versions; 1.01 in older ones); look-ahead 30 s, BlueSky's 300 s at 5 NM scaled to the
+ratio look-ahead x speed / protected radius of the paper's vehicles (300 s x 250 m/s / 9260 m ~ 8,
+and 30 s x 14 m/s / 50 m ~ 8).
+
+References
+----------
+J. M. Hoekstra, R. C. J. Ruigrok and R. N. H. W. van Gent, "Free flight in a crowded airspace?",
+Progress in Astronautics and Aeronautics 193, 533-546, 2001 (NLR-TP-2000-227); J. M. Hoekstra,
+"Designing for safety: the free flight air traffic management concept", PhD thesis, TU Delft, 2001.
+J. M. Hoekstra and J. Ellerbroek, "BlueSky ATC simulator project: an open data and open source
+approach", ICRAT 2016 (https://github.com/TUDelft-CNS-ATM/bluesky).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavdaa.geometry.angles import wrap_angle
+from uavdaa.geometry.polygon import distance_kernel, inside_kernel
+from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+
+DEFAULTS = dict(
+    K=1.0,
+    R0=50.0,
+    lookahead=30.0,
+    resolution_margin=1.05,
+    turn_rate_limit=None,
+    polygons="nearest-point",
+)
+
+HEAD_ON_MISS = 10.0  # m, BlueSky's lower bound on |d_cpa|
+
+
+def detect_conflict(rel_position, rel_velocity, R0, lookahead):
+    """BlueSky's state-based conflict test for one pair.
+
+    Parameters
+    ----------
+    rel_position : (2,) array_like
+        Intruder position minus own position (m).
+    rel_velocity : (2,) array_like
+        Intruder velocity minus own velocity (m/s).
+    R0 : float
+        Protected-zone radius (m).
+    lookahead : float
+        Look-ahead time (s).
+
+    Returns
+    -------
+    conflict : bool
+    t_cpa : float
+        Time to closest approach (s); negative once past it.
+    d_cpa : float
+        Miss distance at CPA (m).
+
+    Examples
+    --------
+    >>> detect_conflict((1000.0, 10.0), (-28.0, 0.0), 50.0, 30.0)
+    (False, 35.714285714285715, 10.0)
+    >>> detect_conflict((500.0, 10.0), (-28.0, 0.0), 50.0, 30.0)[0]
+    True
+    """
+    dx, dy = float(rel_position[0]), float(rel_position[1])
+    vx, vy = float(rel_velocity[0]), float(rel_velocity[1])
+    v2 = max(vx * vx + vy * vy, 1e-6)
+    tcpa = -(vx * dx + vy * dy) / v2
+    dcpa2 = abs(dx * dx + dy * dy - tcpa * tcpa * v2)
+    dcpa = math.sqrt(dcpa2)
+    if dcpa2 >= R0 * R0:
+        return False, tcpa, dcpa
+    dt_in = math.sqrt(max(0.0, R0 * R0 - dcpa2)) / math.sqrt(v2)
+    t_in, t_out = tcpa - dt_in, tcpa + dt_in
+    return bool(t_in < lookahead and t_out > 0.0), tcpa, dcpa
+
+
+def mvp_velocity_change(rel_position, rel_velocity, t_cpa, R0, resolution_margin=1.05):
+    """MVP resolution vector dv_mvp (m/s) of one conflict, as BlueSky's ``MVP.MVP`` (horizontal).
+
+    The ownship's velocity change is ``-dv_mvp``. ``t_cpa`` is the detection's time to CPA.
+
+    Examples
+    --------
+    A 90-degree crossing that would miss by 20 m ahead of the ownship: the ownship is pushed
+    away from the intruder's CPA position, towards the far side.
+
+    >>> dv = mvp_velocity_change((300.0, -280.0), (-14.0, 14.0), 20.714285714285715, 50.0)
+    >>> bool(dv[0] < 0 and dv[1] < 0)
+    True
+    """
+    dx, dy = float(rel_position[0]), float(rel_position[1])
+    dist = math.hypot(dx, dy)
+    cx = dx + rel_velocity[0] * t_cpa
+    cy = dy + rel_velocity[1] * t_cpa
+    dabs = math.hypot(cx, cy)
+    rpz = R0 * resolution_margin
+    iH = rpz - dabs
+    if dabs <= HEAD_ON_MISS:
+        dabs = HEAD_ON_MISS
+        cx = dy / dist * dabs
+        cy = -dx / dist * dabs
+    tc = max(abs(t_cpa), 1e-9)
+    if rpz < dist and dabs < dist:
+        erratum = math.cos(math.asin(rpz / dist) - math.asin(dabs / dist))
+        k = (rpz / erratum - dabs) / (tc * dabs)
+    else:
+        k = iH / (tc * dabs)
+    return np.array([k * cx, k * cy])
+
+
+def past_cpa(rel_position, rel_velocity) -> bool:
+    """BlueSky's test: the pair is separating (d . v_rel > 0)."""
+    return float(rel_position[0] * rel_velocity[0] + rel_position[1] * rel_velocity[1]) > 0.0
+
+
+class MVPRecord:
+    """One decision: time, mode ('navigating', 'resolving', 'holding', 'escape'), target heading, conflicts."""
+
+    __slots__ = ("time", "mode", "target", "heading_rate", "conflicts", "in_resolution")
+
+    def __init__(self, time, mode, target, heading_rate, conflicts, in_resolution):
+        self.time = time
+        self.mode = mode
+        self.target = target
+        self.heading_rate = heading_rate
+        self.conflicts = conflicts
+        self.in_resolution = in_resolution
+
+    def to_dict(self):
+        return {"time": self.time, "mode": self.mode, "target": self.target, "heading_rate": self.heading_rate,
+                "conflicts": list(self.conflicts), "in_resolution": list(self.in_resolution)}
+
+    def __repr__(self):
+        return f"MVPRecord(t={self.time:.1f}, mode={self.mode!r}, conflicts={self.conflicts})"
+
+
+class MVP:
+    """BlueSky's Modified Voltage Potential, heading-only, non-cooperative.
+
+    Parameters (keyword-only)
+    -------------------------
+    K : float
+        Heading gain (1/s), 1.
+    R0 : float
+        Protected-zone radius (m), 50.
+    lookahead : float
+        Conflict look-ahead time (s), 30.
+    resolution_margin : float
+        BlueSky's ``resofach``, the factor on R0 in the resolution, 1.05.
+    turn_rate_limit : float or None
+        |u| <= r_max (rad/s); None for none.
+    polygons : {'nearest-point', 'ignore'}
+        Treat each polygon's nearest boundary point as a static intruder, or ignore polygons
+        (BlueSky's MVP as it is).
+    """
+
+    name = "mvp"
+
+    def __init__(self, **params):
+        p = check_params(type(self).__name__, params, DEFAULTS)
+        for key in ("K", "R0", "lookahead", "resolution_margin"):
+            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
+                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        if p["polygons"] not in ("nearest-point", "ignore"):
+            raise ValueError(f"polygons: must be 'nearest-point' or 'ignore', got {p['polygons']!r}")
+        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
+            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        self.params = p
+
+    @classmethod
+    def from_parameters(cls, p, **overrides):
+        """An MVP law from a scenario's `Parameters` (K, R0, turn-rate limit)."""
+        kw = dict(K=p.K, R0=p.R0, turn_rate_limit=p.turn_rate_limit)
+        kw.update(overrides)
+        return cls(**kw)
+
+    def __repr__(self):
+        return f"MVP({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+    def _objects(self, own, world):
+        """(name, relative position, velocity) of the intruders and the polygons' nearest points,
+        and the bearing out of the polygon the own ship is inside (or None)."""
+        out = []
+        escape = None
+        ids = world.intruder_ids
+        for i in range(world.intruder_positions.shape[0]):
+            name = ids[i] if i < len(ids) else f"intruder {i}"
+            out.append((name, world.intruder_positions[i] - own.position, world.intruder_velocities[i]))
+        poly = world.polygons
+        if self.params["polygons"] == "nearest-point" and len(poly):
+            px, py = float(own.position[0]), float(own.position[1])
+            for j in range(len(poly)):
+                lo, hi = poly.offsets[j], poly.offsets[j + 1]
+                _, qx, qy = distance_kernel(px, py, poly.x[lo:hi], poly.y[lo:hi])
+                out.append((f"polygon:{poly.names[j]}", np.array([qx - px, qy - py]), np.zeros(2)))
+                if escape is None and inside_kernel(px, py, poly.x[lo:hi], poly.y[lo:hi]):
+                    escape = math.atan2(qy - py, qx - px)
+        return out, escape
+
+    def command(self, own: OwnState, world: Perception, memory=None) -> Command:
+        """Heading rate (rad/s); memory is the set of pairs still in resolution (names)."""
+        p = self.params
+        R0, f = p["R0"], p["resolution_margin"]
+        v_own = own.speed * np.array([math.cos(own.heading), math.sin(own.heading)])
+        dv = np.zeros(2)
+        conflicts = []
+        objects, escape = self._objects(own, world)
+        for name, d, v in objects:
+            vrel = v - v_own
+            conflict, tcpa, _ = detect_conflict(d, vrel, R0, p["lookahead"])
+            if conflict:
+                conflicts.append(name)
+                dv -= mvp_velocity_change(d, vrel, tcpa, R0, f)
+        # resumption of navigation (BlueSky resumenav): pairs stay until past CPA and clear
+        pairs = set(memory or ()) | set(conflicts)
+        keep = []
+        for name, d, v in objects:
+            if name not in pairs:
+                continue
+            vrel = v - v_own
+            dist = math.hypot(d[0], d[1])
+            trk_diff = abs(math.degrees(own.heading - math.atan2(v[1], v[0]))) if np.any(v) else 180.0
+            trk_diff = min(trk_diff % 360.0, 360.0 - trk_diff % 360.0)
+            bouncing = trk_diff < 30.0 and dist < R0 * f
+            if not past_cpa(d, vrel) or dist < R0 or bouncing:
+                keep.append(name)
+        if escape is not None:
+            target = escape
+            mode = "escape"
+        elif conflicts:
+            new_v = v_own + dv
+            target = math.atan2(new_v[1], new_v[0])
+            mode = "resolving"
+        elif keep:
+            target = own.heading
+            mode = "holding"
+        else:
+            g = own.goal - own.position
+            target = math.atan2(g[1], g[0])
+            mode = "navigating"
+        u = p["K"] * float(wrap_angle(target - own.heading))
+        r = p["turn_rate_limit"]
+        if r is not None:
+            u = max(-r, min(r, u))
+        record = MVPRecord(own.time, mode, float(target), u, tuple(conflicts), tuple(sorted(keep)))
+        return Command(heading_rate=u, record=record, memory=tuple(sorted(keep)))
+
+
+__all__ = ["MVP", "MVPRecord", "detect_conflict", "mvp_velocity_change", "past_cpa"]

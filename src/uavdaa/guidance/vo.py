@@ -1,0 +1,255 @@
+"""Velocity obstacle (VO) heading selection, a baseline the paper does not have.
+
+At every decision the law forms the set of own headings (at the own, fixed speed) whose velocity
+lies inside some object's velocity obstacle, and flies the free heading closest to the waypoint
+bearing:
+
+* Intruder i (perceived position p_i and velocity v_i): the truncated velocity obstacle of
+  van den Berg et al. (RVO/ORCA practice; the cone of Fiorini & Shiller truncated at a time
+  horizon tau). Heading theta is blocked when the relative track r - (V u(theta) - v_i) t comes within
+  R0 for some t in (0, tau]. Already inside R0, only the closing headings are blocked (the track
+  must get closer than it is now), so the set never fills the circle by being inside alone.
+* Polygon j: its collision cone, the angular extent of the polygon buffered by R0
+  (eqs. 7-8; the compiled `uavdaa.guidance._kernel.polygon_band`, the same cone DGC sees), for
+  polygons within V tau + R0 (reachable within the horizon) and not beyond the waypoint.
+  A static object's VO is its cone (Fiorini & Shiller 1998).
+
+Headings are evaluated on a grid of ``n_headings`` offsets from the waypoint bearing (the bearing
+itself included), so "closest" is exact to the grid step. Ties between the two sides go right
+(clockwise), as the rules of the air turn head-on traffic. If every heading is blocked, the law
+takes the heading outside all polygon cones that maximises the smallest predicted miss distance
+to the intruders (the least violation, as ORCA's fallback program does); if the polygons alone
+block everything (inside one), it flies the escape heading away from the nearest boundary point.
+The chosen heading is tracked with the bounded proportional rate u = K W(theta* - phi), |u| <= r_max.
+There is no reciprocity (the intruders do not cooperate) and no memory.
+
+References
+----------
+P. Fiorini and Z. Shiller, "Motion planning in dynamic environments using velocity obstacles",
+Int. J. Robotics Research 17(7), 760-772, 1998.
+J. van den Berg, M. Lin and D. Manocha, "Reciprocal velocity obstacles for real-time multi-agent
+navigation", IEEE ICRA 2008; J. van den Berg, S. J. Guy, M. Lin and D. Manocha, "Reciprocal
+n-body collision avoidance" (ORCA), Robotics Research, Springer STAR 70, 3-19, 2011.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavdaa.geometry.angles import wrap_angle
+from uavdaa.geometry.polygon import distance_kernel
+from uavdaa.guidance._kernel import polygon_band
+from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+
+DEFAULTS = dict(
+    K=1.0,
+    R0=50.0,
+    time_horizon=30.0,
+    n_headings=360,
+    turn_rate_limit=None,
+)
+
+
+def heading_offsets(n_headings: int) -> np.ndarray:
+    """Offsets 0, -d, +d, -2d, +2d, ... (d = 2 pi / n): the search order, right before left."""
+    d = 2.0 * math.pi / n_headings
+    k = np.arange(1, n_headings // 2 + 1)
+    out = np.empty(1 + 2 * len(k))
+    out[0] = 0.0
+    out[1::2] = -k * d
+    out[2::2] = k * d
+    return out[:n_headings]
+
+
+def intruder_miss_distance(headings, speed, rel_position, velocity, time_horizon):
+    """Closest approach within (0, tau] of the track held at each heading, per intruder.
+
+    Parameters
+    ----------
+    headings : (H,) array_like
+        Candidate own headings (rad).
+    speed : float
+        Own speed V (m/s).
+    rel_position : (N, 2) array_like
+        Intruder positions relative to the own ship (m).
+    velocity : (N, 2) array_like
+        Intruder velocities (m/s).
+    time_horizon : float
+        tau (s); ``inf`` gives the untruncated cone.
+
+    Returns
+    -------
+    d_min : (H, N) ndarray
+        Smallest distance (m) over t in [0, tau].
+    closing : (H, N) ndarray of bool
+        Whether that minimum lies ahead (t* > 0): the heading closes on the intruder.
+
+    Examples
+    --------
+    >>> d, c = intruder_miss_distance([0.0, np.pi / 2], 10.0, [[100.0, 0.0]], [[0.0, 0.0]], 30.0)
+    >>> d.round(6).tolist(), c.tolist()
+    ([[0.0], [100.0]], [[True], [False]])
+    """
+    th = np.asarray(headings, dtype=float).reshape(-1)
+    r = np.asarray(rel_position, dtype=float).reshape(-1, 2)
+    v = np.asarray(velocity, dtype=float).reshape(-1, 2)
+    # own velocity relative to each intruder: w = V u(theta) - v_i; the gap is r - w t
+    wx = speed * np.cos(th)[:, None] - v[None, :, 0]
+    wy = speed * np.sin(th)[:, None] - v[None, :, 1]
+    w2 = wx * wx + wy * wy
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(w2 > 0.0, (r[None, :, 0] * wx + r[None, :, 1] * wy) / w2, 0.0)
+    t = np.clip(t, 0.0, time_horizon)
+    d = np.hypot(r[None, :, 0] - wx * t, r[None, :, 1] - wy * t)
+    return d, t > 0.0
+
+
+def in_arc(headings, start, length):
+    """Whether each heading lies in the counter-clockwise arc (start, length)."""
+    if length >= 2.0 * math.pi:
+        return np.ones(np.shape(headings), dtype=bool)
+    return np.mod(np.asarray(headings) - start, 2.0 * math.pi) <= length
+
+
+def vo_heading(position, speed, goal, *, intruder_positions=(), intruder_velocities=(), polygons=None,
+               R0=50.0, time_horizon=30.0, n_headings=360):
+    """The free heading nearest the waypoint bearing, and why.
+
+    Parameters
+    ----------
+    position, goal : (2,) array_like
+        Own position and waypoint (m).
+    speed : float
+        Own speed (m/s).
+    intruder_positions, intruder_velocities : (N, 2) array_like
+        Perceived intruder states (m, m/s).
+    polygons : PolygonSet, optional
+    R0 : float
+        Protected radius (m).
+    time_horizon : float
+        tau (s) of the truncated velocity obstacles.
+    n_headings : int
+        Grid size on the circle.
+
+    Returns
+    -------
+    heading : float
+        The chosen heading (rad), wrapped.
+    status : str
+        'clear' (waypoint bearing free), 'deviating' (nearest free heading), 'least-violation'
+        (no free heading; the best miss distance outside the polygons), 'escape' (inside a
+        polygon's cone everywhere).
+    """
+    p = np.asarray(position, dtype=float).reshape(2)
+    g = np.asarray(goal, dtype=float).reshape(2)
+    R_way = math.hypot(g[0] - p[0], g[1] - p[1])
+    theta_way = math.atan2(g[1] - p[1], g[0] - p[0])
+    offsets = heading_offsets(n_headings)
+    cand = theta_way + offsets
+    poly_blocked = np.zeros(cand.shape, dtype=bool)
+    escape = None
+    nearest = math.inf
+    if polygons is not None and len(polygons):
+        reach = speed * time_horizon + R0
+        for j in range(len(polygons)):
+            lo, hi = polygons.offsets[j], polygons.offsets[j + 1]
+            xs, ys = polygons.x[lo:hi], polygons.y[lo:hi]
+            s, L, _, _, dist, inside = polygon_band(p[0], p[1], xs, ys, R0)
+            if not inside and (dist > reach or dist > R_way):
+                continue
+            poly_blocked |= in_arc(cand, s, L)
+            if abs(dist) < nearest:
+                nearest = abs(dist)
+                _, qx, qy = distance_kernel(p[0], p[1], xs, ys)
+                escape = math.atan2(qy - p[1], qx - p[0]) if inside else math.atan2(p[1] - qy, p[0] - qx)
+    q = np.asarray(intruder_positions, dtype=float).reshape(-1, 2)
+    if q.shape[0]:
+        d, closing = intruder_miss_distance(cand, speed, q - p, intruder_velocities, time_horizon)
+        intr_blocked = np.any((d < R0) & closing, axis=1)
+        worst = np.min(np.where(closing, d, np.inf), axis=1)
+    else:
+        intr_blocked = np.zeros(cand.shape, dtype=bool)
+        worst = np.full(cand.shape, np.inf)
+    free = ~(poly_blocked | intr_blocked)
+    if free[0]:
+        return float(wrap_angle(theta_way)), "clear"
+    if np.any(free):
+        return float(wrap_angle(cand[int(np.argmax(free))])), "deviating"
+    if not np.all(poly_blocked):
+        score = np.where(poly_blocked, -np.inf, worst)
+        return float(wrap_angle(cand[int(np.argmax(score))])), "least-violation"
+    return float(wrap_angle(escape)), "escape"
+
+
+class VORecord:
+    """The decision: time, chosen heading (rad), status and the commanded heading rate."""
+
+    __slots__ = ("time", "heading", "status", "heading_rate")
+
+    def __init__(self, time, heading, status, heading_rate):
+        self.time = time
+        self.heading = heading
+        self.status = status
+        self.heading_rate = heading_rate
+
+    def to_dict(self):
+        return {"time": self.time, "heading": self.heading, "status": self.status, "heading_rate": self.heading_rate}
+
+    def __repr__(self):
+        return f"VORecord(t={self.time:.1f}, status={self.status!r}, heading={self.heading:.3f})"
+
+
+class VelocityObstacle:
+    """Velocity-obstacle heading selection (Fiorini & Shiller 1998; truncated as in RVO/ORCA).
+
+    Parameters (keyword-only)
+    -------------------------
+    K : float
+        Heading gain (1/s) of u = K W(theta* - phi), 1.
+    R0 : float
+        Protected radius (m), 50.
+    time_horizon : float
+        tau (s) of the intruders' truncated velocity obstacles; polygons count within V tau + R0. 30.
+    n_headings : int
+        Candidate headings on the circle, 360 (1 degree).
+    turn_rate_limit : float or None
+        |u| <= r_max (rad/s); None for none.
+    """
+
+    name = "vo"
+
+    def __init__(self, **params):
+        p = check_params(type(self).__name__, params, DEFAULTS)
+        for key in ("K", "R0", "time_horizon"):
+            if not (isinstance(p[key], (int, float)) and p[key] > 0 and not math.isnan(p[key])):
+                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        if not (isinstance(p["n_headings"], int) and p["n_headings"] >= 8):
+            raise ValueError(f"n_headings: must be an integer >= 8, got {p['n_headings']!r}")
+        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
+            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        self.params = p
+
+    @classmethod
+    def from_parameters(cls, p, **overrides):
+        """A VO law from a scenario's `Parameters` (K, R0, turn-rate limit)."""
+        kw = dict(K=p.K, R0=p.R0, turn_rate_limit=p.turn_rate_limit)
+        kw.update(overrides)
+        return cls(**kw)
+
+    def __repr__(self):
+        return f"VelocityObstacle({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
+
+    def command(self, own: OwnState, world: Perception, memory=None) -> Command:
+        """Steer to the free heading closest to the waypoint bearing."""
+        p = self.params
+        target, status = vo_heading(
+            own.position, own.speed, own.goal, intruder_positions=world.intruder_positions,
+            intruder_velocities=world.intruder_velocities, polygons=world.polygons, R0=p["R0"],
+            time_horizon=p["time_horizon"], n_headings=p["n_headings"],
+        )
+        u = p["K"] * float(wrap_angle(target - own.heading))
+        r = p["turn_rate_limit"]
+        if r is not None:
+            u = max(-r, min(r, u))
+        return Command(heading_rate=u, record=VORecord(own.time, target, status, u))
