@@ -130,7 +130,8 @@ def test_every_sample_imports_into_a_valid_scenario(relpath):
 
 
 def test_every_file_in_tests_data_is_a_listed_sample():
-    found = {str(p.relative_to(DATA)) for p in DATA.rglob("*") if p.is_file() and p.name != "README.md"}
+    folders = {Path(rel).parts[0] for rel in SAMPLES}
+    found = {str(p.relative_to(DATA)) for f in folders for p in (DATA / f).rglob("*") if p.is_file()}
     assert found == set(SAMPLES)
     readme = (DATA / "README.md").read_text()
     for relpath in SAMPLES:

@@ -300,6 +300,28 @@ def encounter_set_campaign(folder, *, methods=("dgc",), seed: int = 0, name: str
 
 
 # ---------------------------------------------------------------------- one run
+_WARM = set()  # methods flown once in this process, so their compiled kernels are loaded
+
+
+def warm_up(method: str, scenario: dict) -> None:
+    """Fly a few steps of ``scenario`` with ``method`` once per process, so that loading the compiled
+    kernels (Numba) is not counted in the first run's compute time. Errors are left to the real run."""
+    key = method
+    if key in _WARM:
+        return
+    _WARM.add(key)
+    from uavdaa.scenario.model import scenario_from_dict
+    from uavdaa.sim.engine import simulate
+
+    try:
+        d = copy.deepcopy(scenario)
+        p = d.setdefault("parameters", {})
+        p["time_limit"] = 20 * float(p.get("dt", 0.1))
+        simulate(scenario_from_dict(d), method=method, seed=0)
+    except Exception:  # noqa: BLE001 - the real run reports it
+        pass
+
+
 def execute_task(task: dict) -> dict:
     """Fly one task and return its row; a run whose guidance raises becomes a row with status 'failed'.
 
@@ -312,6 +334,7 @@ def execute_task(task: dict) -> dict:
     row = {k: task[k] for k in ("campaign", "method", "run", "seed", "config_hash")}
     row.update(task["params"])
     row["scenario"] = task["scenario"].get("name")
+    warm_up(task["method"], task["scenario"])
     t0 = time.perf_counter()
     result = None
     try:
@@ -397,6 +420,9 @@ def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=N
     # figure runs first (their results are wanted), then the rest in order
     pending.sort(key=lambda t: not t["keep_result"])
     run = CampaignRun(campaigns=campaigns, results=None, reference=None, skipped=skipped, discarded=discarded)
+    # load the compiled kernels here, so forked workers inherit them
+    for t in {t["method"]: t for t in pending}.values():
+        warm_up(t["method"], t["scenario"])
     if skipped:
         log(f"{out}: {skipped} runs already done, {len(pending)} to fly")
     if pending:

@@ -312,16 +312,40 @@ def _escape_heading(px, py, o, N, poly_x, poly_y, poly_off, int_pos):
 
 
 # layout of the configuration vector of dgc_decide
-CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE = range(9)
-CFG_SIZE = 9
+CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH = range(10)
+CFG_SIZE = 10
 
 
 @numba.njit(cache=True)
-def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side):
+def _turn_away(px, py, phi, psi, R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos):
+    """A reversal (|psi| > pi/2) next to an object turns away from it, the long way round if need be.
+
+    A turn of nearly pi swept towards a wall moves the vehicle sideways into it; the object with the
+    least clearance, when closer than R0 beyond its band, sets the sense of rotation.
+    """
+    if abs(psi) <= HALF_PI:
+        return psi
+    best = -1
+    bc = np.inf
+    for o in range(o_clear.shape[0]):
+        if o_rec[o] and o_clear[o] < bc:
+            bc = o_clear[o]
+            best = o
+    if best < 0 or bc > R0:
+        return psi
+    away = wrap_scalar(_escape_heading(px, py, best, N, poly_x, poly_y, poly_off, int_pos) - phi)
+    if away * psi < 0.0:
+        return psi - math.copysign(TWO_PI, psi)
+    return psi
+
+
+@numba.njit(cache=True)
+def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner):
     """One DGC decision (Algorithm 1 with eqs. 3-14).
 
     ``state`` = [x, y, heading, speed, goal_x, goal_y]; ``cfg`` the parameters in the CFG_* layout
-    (r_max 0 for no limit; side rule 0 for eq. 12, 1 for eq. 13).
+    (r_max 0 for no limit; side rule 0 for eq. 12, 1 for eq. 13). ``prev_side`` and ``prev_owner`` are
+    the side committed to at the previous decision and the object that defined its edge (-1: none).
 
     Returns ``(u, status, side, owner, theorems, info, arcs_s, arcs_l, arcs_lo, arcs_hi,
     o_rec, o_P, o_Rp)``. ``info`` holds [theta_way, edge_R, edge_L, target, psi_d, R_d, V_d, gap].
@@ -354,14 +378,14 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     for o in range(o_ahead.shape[0]):
         if o_rec[o] and o_ahead[o] and o_clear[o] < c_ahead:
             c_ahead = o_clear[o]
-    urgency = V / max(c_ahead, 1e-3) if c_ahead < np.inf else 0.0
+    urgency = V / max(c_ahead, 1e-3) if (c_ahead < np.inf and cfg[CFG_REACH] > 0.0) else 0.0
     comp = -1
     for c in range(m_s.shape[0]):
         if contains_kernel(m_s[c], m_l[c], theta_way):
             comp = c
             break
     if comp < 0:
-        psi = wrap_scalar(theta_way - phi)
+        psi = _turn_away(px, py, phi, wrap_scalar(theta_way - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos)
         u = math.copysign(min(max(K, urgency) * abs(psi), abs(psi) / dt), psi)
         if r_max > 0.0:
             u = min(max(u, -r_max), r_max)
@@ -395,9 +419,12 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     dev_L = abs(wrap_scalar(edge_L - ref))
     side = RIGHT if dev_R < dev_L else LEFT  # eq. (12) / (13)
     if prev_side != NO_SIDE and side != prev_side:
+        # Commitment: going round the same object, keep the side; when the committed edge now belongs
+        # to another object (the component grew on that side), switch only for a clear gain.
+        committed_owner = m_hi[comp] if prev_side == LEFT else m_lo[comp]
         dev_prev = dev_L if prev_side == LEFT else dev_R
         dev_new = dev_R if prev_side == LEFT else dev_L
-        if dev_prev - dev_new <= hysteresis:
+        if committed_owner == prev_owner or dev_prev - dev_new <= hysteresis:
             side = prev_side
     nm = m_s.shape[0]
     if side == LEFT:
@@ -413,7 +440,7 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
         gap = (edge - (m_s[prv] + m_l[prv])) % TWO_PI if nm > 1 else TWO_PI - m_l[comp]
         R_d = o_Rlo[owner]
     target = edge + side * min(edge_margin, 0.5 * gap)
-    psi = wrap_scalar(target - phi)
+    psi = _turn_away(px, py, phi, wrap_scalar(target - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos)
     Rb = o_Rb[owner]
     if owner < N:
         V_d = math.hypot(V * math.cos(edge) - int_vel[owner, 0], V * math.sin(edge) - int_vel[owner, 1])

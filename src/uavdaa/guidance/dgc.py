@@ -9,7 +9,7 @@ import numpy as np
 
 from uavdaa.geometry.arcs import _to_public
 from uavdaa.guidance._kernel import (
-    CFG_CAPTURE, CFG_DT, CFG_HYST, CFG_K, CFG_MARGIN, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIDE_RULE, CFG_SIZE,
+    CFG_CAPTURE, CFG_DT, CFG_HYST, CFG_K, CFG_MARGIN, CFG_R0, CFG_RC, CFG_REACH, CFG_RMAX, CFG_SIDE_RULE, CFG_SIZE,
     CLEAR, ESCAPE, INSIDE, RESOLVING, dgc_decide,
 )
 from uavdaa.guidance.base import Command, OwnState, Perception, check_params
@@ -26,10 +26,11 @@ def _warm_up():
     cfg[CFG_K] = 1.0
     cfg[CFG_DT] = 0.1
     cfg[CFG_RC] = 250.0
+    cfg[CFG_REACH] = 1.0
     sq = np.array([0.0, 10.0, 10.0, 0.0]) + 100.0
     dgc_decide(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
                np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
-               np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0)
+               np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1)
     _WARM[0] = True
 
 
@@ -126,6 +127,7 @@ DEFAULTS = dict(
     commit=True,
     hysteresis=0.35,
     edge_margin=0.03,
+    reachability=True,
     dt=0.1,
 )
 
@@ -149,12 +151,15 @@ class DGC:
     capture_radius : float
         Waypoint capture radius (m).
     commit : bool
-        Keep the side chosen at the previous decision while the waypoint stays blocked, unless the
-        other side is better by more than ``hysteresis`` (rad). False gives the paper's memoryless
-        eq. (12).
+        Keep the side chosen at the previous decision while the waypoint stays blocked: always while
+        the same object defines the committed edge, and otherwise unless the other side is better by
+        more than ``hysteresis`` (rad). False gives the paper's memoryless eq. (12).
     edge_margin : float
         Aim this far (rad) outside the chosen edge, never more than half the free gap beyond it:
         the discrete-time sliding of eq. (14) then stays on the free side. 0 aims at the edge.
+    reachability : bool
+        Theorem 3's reachability as a rate floor: while the current heading is blocked by an object
+        with clearance c, turn at least at |psi_d| V / c. False gives eq. (14) alone.
     dt : float
         Decision period (s): the feed-forward of eq. (14) is limited so one step does not
         overshoot the target.
@@ -182,6 +187,7 @@ class DGC:
         cfg[CFG_RMAX] = float(p["turn_rate_limit"]) if p["turn_rate_limit"] is not None else 0.0
         cfg[CFG_RC] = p["recognition_range_intruder"]
         cfg[CFG_SIDE_RULE] = 0 if p["side_rule"] == "waypoint" else 1
+        cfg[CFG_REACH] = 1.0 if p["reachability"] else 0.0
         self._cfg = cfg
         self._commit = bool(p["commit"])
         self._state = np.zeros(6)
@@ -208,18 +214,29 @@ class DGC:
         self._state[3] = own.speed
         self._state[4] = own.goal[0]
         self._state[5] = own.goal[1]
-        prev = memory if (memory is not None and self._commit) else 0
+        n = world.intruder_positions.shape[0]
+        prev, prev_owner = 0, -1
+        if memory is not None and self._commit:
+            # the memory names the defining object by a stable key: ('polygon', j) or ('intruder', id)
+            prev, key = memory
+            if key is not None:
+                if key[0] == "polygon":
+                    prev_owner = n + key[1]
+                elif key[1] in world.intruder_ids:
+                    prev_owner = world.intruder_ids.index(key[1])
         (u, status, side, owner, th, info, m_s, m_l, _, _, rec, P, Rp) = dgc_decide(
             self._state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev,
+            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
         )
-        n = world.intruder_positions.shape[0]
+        key = None
         if owner < 0:
             defining = None
         elif owner < n:
             defining = world.intruder_ids[owner] if world.intruder_ids else f"intruder {owner}"
+            key = ("intruder", defining)
         else:
             defining = poly.names[owner - n]
+            key = ("polygon", owner - n)
         record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], info, defining, th, P, Rp, rec,
                            world.intruder_ids, m_s, m_l)
-        return Command(u, record, side if status == RESOLVING else 0)
+        return Command(u, record, (side, key) if status == RESOLVING else None)

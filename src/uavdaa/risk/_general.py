@@ -104,31 +104,28 @@ def _panel_nodes(t_lo, t_hi, gl):
     return mid[:, None] + half[:, None] * x[None, :], half[:, None] * wts[None, :]
 
 
-def _integrate(m_v, s_v, m_z, beta, s_c, R):
-    """The 1-D integral of the module docstring, vectorised over 1-D arrays (all finite, > 0)."""
-    # Window of the outer Gaussian, in v, relative to its maximum over [-R, R].
-    a_mv = np.abs(m_v)
-    inner = a_mv <= R
-    reach = np.sqrt((a_mv - R) ** 2 + (2.0 * _SUPPORT_LOG) * s_v * s_v)
-    v_lo = np.where(inner, m_v - _SUPPORT_K * s_v, np.where(m_v > 0.0, m_v - reach, -R))
-    v_hi = np.where(inner, m_v + _SUPPORT_K * s_v, np.where(m_v > 0.0, R, m_v + reach))
-    t_lo = np.arcsin(np.clip(v_lo / R, -1.0, 1.0))
-    t_hi = np.arcsin(np.clip(v_hi / R, -1.0, 1.0))
+def _quadrature(t_lo, t_hi, m_v, s_v, m_z, beta, s_c, R):
+    """Composite Gauss-Legendre over ``[t_lo, t_hi]`` with panels graded to the chord layer.
+
+    Returns the integral and the per-node integrand values and abscissae (for window refinement).
+    """
     span = t_hi - t_lo
-    # End layers of the chord factor where w = R cos t ~ |mu_c| + 12 s_c.
-    mu_hi = np.abs(m_z + beta * (R - m_v))
-    mu_lo = np.abs(m_z + beta * (-R - m_v))
-    tau_hi = np.minimum((mu_hi + 12.0 * s_c) / R, 0.25 * span)
-    tau_lo = np.minimum((mu_lo + 12.0 * s_c) / R, 0.25 * span)
-    at_hi = t_hi >= _HALF_PI
-    at_lo = t_lo <= -_HALF_PI
-    b1 = np.where(at_lo, t_lo + tau_lo, t_lo + 0.25 * span)
-    b3 = np.where(at_hi, t_hi - tau_hi, t_hi - 0.25 * span)
-    b2 = 0.5 * (b1 + b3)
+    t_mid = 0.5 * (t_lo + t_hi)
+    # The chord factor D(mu_c / s_c, w / s_c) changes fastest where w = R cos t ~ |mu_c|.
+    v_mid = R * np.sin(t_mid)
+    mu_mid = np.abs(m_z + beta * (v_mid - m_v))
+    t_layer = np.arccos(np.minimum(mu_mid / R, 1.0)) * np.where(t_mid < 0.0, -1.0, 1.0)
+    sin_l = np.abs(np.sin(t_layer))
+    tau = np.minimum(12.0 * s_c / (R * np.maximum(sin_l, 1e-300)), np.sqrt(24.0 * s_c / R))
+    inside = (t_layer > t_lo) & (t_layer < t_hi) | (np.abs(t_layer - t_lo) <= tau) | (np.abs(t_layer - t_hi) <= tau)
+    b2 = np.where(inside, np.clip(t_layer, t_lo, t_hi), t_mid)
+    b1 = np.where(inside, np.maximum(t_lo, b2 - tau), t_lo + 0.25 * span)
+    b3 = np.where(inside, np.minimum(t_hi, b2 + tau), t_hi - 0.25 * span)
+    # Avoid empty outer panels when the layer sits at the window edge.
     t_nodes = []
     w_nodes = []
-    for lo, hi, gl in ((t_lo, b1, _GL_END), (b1, b2, _GL_MAIN), (b2, b3, _GL_MAIN), (b3, t_hi, _GL_END)):
-        tn, wn = _panel_nodes(lo, hi, gl)
+    for lo, hi in ((t_lo, b1), (b1, b2), (b2, b3), (b3, t_hi)):
+        tn, wn = _panel_nodes(lo, hi, _GL_MAIN)
         t_nodes.append(tn)
         w_nodes.append(wn)
     t = np.concatenate(t_nodes, axis=1)
@@ -143,7 +140,48 @@ def _integrate(m_v, s_v, m_z, beta, s_c, R):
     shape = t.shape
     d = chord_probability((mu_c * inv_sc).ravel(), np.maximum(half_chord * inv_sc, 0.0).ravel())
     integrand = outer * d.reshape(shape) * half_chord
-    return np.sum(integrand * wq, axis=1)
+    return np.sum(integrand * wq, axis=1), integrand, t
+
+
+def _integrate(m_v, s_v, m_z, beta, s_c, R):
+    """The 1-D integral of the module docstring, vectorised over 1-D arrays (all finite, > 0)."""
+    # Window of the outer Gaussian, in v, relative to its maximum over [-R, R].
+    a_mv = np.abs(m_v)
+    inner = a_mv <= R
+    reach = np.sqrt((a_mv - R) ** 2 + (2.0 * _SUPPORT_LOG) * s_v * s_v)
+    v_lo = np.where(inner, m_v - _SUPPORT_K * s_v, np.where(m_v > 0.0, m_v - reach, -R))
+    v_hi = np.where(inner, m_v + _SUPPORT_K * s_v, np.where(m_v > 0.0, R, m_v + reach))
+    t_lo = np.arcsin(np.clip(v_lo / R, -1.0, 1.0))
+    t_hi = np.arcsin(np.clip(v_hi / R, -1.0, 1.0))
+    total, f, t = _quadrature(t_lo, t_hi, m_v, s_v, m_z, beta, s_c, R)
+    # Refine the window to the support of the whole integrand (log-concave in v), twice at most.
+    for _ in range(2):
+        fmax = f.max(axis=1, keepdims=True)
+        keep = f >= fmax * 1e-22
+        order = np.argsort(t, axis=1)
+        ts = np.take_along_axis(t, order, axis=1)
+        ks = np.take_along_axis(keep, order, axis=1)
+        n_nodes = ts.shape[1]
+        first = np.argmax(ks, axis=1)
+        last = n_nodes - 1 - np.argmax(ks[:, ::-1], axis=1)
+        rows = np.arange(ts.shape[0])
+        new_lo = np.where(first > 0, ts[rows, np.maximum(first - 1, 0)], t_lo)
+        new_hi = np.where(last < n_nodes - 1, ts[rows, np.minimum(last + 1, n_nodes - 1)], t_hi)
+        redo = (fmax[:, 0] > 0.0) & ((new_hi - new_lo) < 0.5 * (t_hi - t_lo))
+        if not redo.any():
+            break
+        r = np.nonzero(redo)[0]
+        t_lo = t_lo.copy()
+        t_hi = t_hi.copy()
+        t_lo[r], t_hi[r] = new_lo[r], new_hi[r]
+        tot_r, f_r, t_r = _quadrature(t_lo[r], t_hi[r], m_v[r], s_v[r], m_z[r], beta[r], s_c[r], R[r])
+        total[r] = tot_r
+        f = f.copy()
+        t = t.copy()
+        f[r], t[r] = f_r, t_r
+        f[~redo] = 1.0  # settled rows never redo
+        t[~redo] = np.linspace(0.0, 1.0, n_nodes)
+    return total
 
 
 def disc_probability(mean_x, mean_y, c_xx, c_xy, c_yy, R) -> np.ndarray:
@@ -203,20 +241,38 @@ def disc_probability(mean_x, mean_y, c_xx, c_xy, c_yy, R) -> np.ndarray:
     idx = np.nonzero(~done)[0]
     if idx.size == 0:
         return out
-    # Outer axis: minor principal axis (needles) or the mean direction (round blobs).
-    round_blob = s1[idx] < 3.0 * s2[idx]
-    radial = round_blob & (dist[idx] > 0.0) & ((dist[idx] > R[idx]) | (R[idx] > 4.0 * s1[idx]))
-    ex = np.where(radial, mean_x[idx] / np.where(radial, dist[idx], 1.0), -sphi[idx])
-    ey = np.where(radial, mean_y[idx] / np.where(radial, dist[idx], 1.0), cphi[idx])
+    # Outer axis: the minor principal axis (needles crossing the disc), or the normal of the
+    # circle at its Mahalanobis-closest point (mean outside, or disc large against the covariance):
+    # the mass then lies against the disc edge at the end of the outer axis.
+    mi, ni, s1i, s2i, Ri = m_major[idx], m_minor[idx], s1[idx], s2[idx], R[idx]
+    tangent = ((dist[idx] > Ri) & (s1i < 3.0 * s2i)) | (Ri > 4.0 * s1i)
+    grid = np.linspace(0.0, 2.0 * np.pi, 64, endpoint=False)
+    cg, sg = np.cos(grid), np.sin(grid)
+    inv1 = 1.0 / (s1i * s1i)
+    inv2 = 1.0 / (s2i * s2i)
+    qg = ((Ri[:, None] * cg - mi[:, None]) ** 2) * inv1[:, None] + ((Ri[:, None] * sg - ni[:, None]) ** 2) * inv2[:, None]
+    th = grid[np.argmin(qg, axis=1)]
+    for _ in range(6):
+        c, s_ = np.cos(th), np.sin(th)
+        du = Ri * c - mi
+        dv = Ri * s_ - ni
+        g1 = -du * Ri * s_ * inv1 + dv * Ri * c * inv2
+        g2 = (Ri * s_) ** 2 * inv1 - du * Ri * c * inv1 + (Ri * c) ** 2 * inv2 - dv * Ri * s_ * inv2
+        step = np.where(g2 > 0.0, -g1 / np.where(g2 > 0.0, g2, 1.0), 0.0)
+        th = th + np.clip(step, -0.1, 0.1)
+    # Unit outer vector in the original frame: principal-frame angle th rotated by phi.
+    ang = th + phi[idx]
+    ex = np.where(tangent, np.cos(ang), -sphi[idx])
+    ey = np.where(tangent, np.sin(ang), cphi[idx])
     cxx, cxy, cyy = c_xx[idx], c_xy[idx], c_yy[idx]
-    s_vv = np.where(radial, ex * ex * cxx + 2.0 * ex * ey * cxy + ey * ey * cyy, lam2[idx])
-    s_vz = np.where(radial, (ex * ex - ey * ey) * cxy + ex * ey * (cyy - cxx), 0.0)
-    m_v = np.where(radial, dist[idx], m_minor[idx])
-    m_z = np.where(radial, 0.0, m_major[idx])
+    s_vv = np.where(tangent, ex * ex * cxx + 2.0 * ex * ey * cxy + ey * ey * cyy, lam2[idx])
+    s_vz = np.where(tangent, (ex * ex - ey * ey) * cxy + ex * ey * (cyy - cxx), 0.0)
+    mxi, myi = mean_x[idx], mean_y[idx]
+    m_v = np.where(tangent, ex * mxi + ey * myi, m_minor[idx])
+    m_z = np.where(tangent, -ey * mxi + ex * myi, m_major[idx])
     s_v = np.sqrt(s_vv)
     beta = s_vz / s_vv
-    s_c = np.sqrt(np.where(radial, det[idx] / s_vv, lam1[idx]))
-    Ri = R[idx]
+    s_c = np.sqrt(np.where(tangent, det[idx] / s_vv, lam1[idx]))
     res = np.empty(idx.size)
     for start in range(0, idx.size, _CHUNK):
         sl = slice(start, start + _CHUNK)

@@ -35,7 +35,7 @@ def _isotropic_sigma(cov):
 
 
 def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overrides=None,
-             record_decisions=True, progress=None):
+             fleet_law_overrides=None, record_decisions=True, progress=None):
     """Fly a scenario and return a `SimResult`.
 
     Parameters
@@ -52,6 +52,8 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
         Override of the sensor filter ('lowpass', 'lowpass-predict', 'kalman', 'none').
     law_overrides : dict, optional
         Keyword overrides for the ownship's law (e.g. ``{"edge_margin": 0}``).
+    fleet_law_overrides : dict, optional
+        ``{law name: {keyword: value}}`` overrides for every vehicle flying that law.
     record_decisions : bool
         Keep the ownship's decision records (the DGC law's explanations).
 
@@ -67,7 +69,10 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
     p = sc.parameters
     dt = p.dt
     n = len(sc.vehicles)
-    polys = PolygonSet([o.vertices for o in sc.obstacles], [o.name for o in sc.obstacles],
+    # a 2-D run flies among the zones whose vertical limits contain its altitude
+    obstacles = [o for o in sc.obstacles if p.altitude is None or (
+        (o.lower_limit_m is None or o.lower_limit_m <= p.altitude) and (o.upper_limit_m is None or p.altitude <= o.upper_limit_m))]
+    polys = PolygonSet([o.vertices for o in obstacles], [o.name for o in obstacles],
                        recognition_factor=p.recognition_range_obstacle_factor)
     no_polys = PolygonSet(())
     guidance = [v.guidance for v in sc.vehicles]
@@ -78,7 +83,10 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
         if g == "scripted":
             laws.append(None)
         else:
-            laws.append(make_law(g, p, **(law_overrides or {})) if i == 0 else make_law(g, p))
+            kw = dict((fleet_law_overrides or {}).get(g, {}))
+            if i == 0:
+                kw.update(law_overrides or {})
+            laws.append(make_law(g, p, **kw))
     scripted = np.array([g == "scripted" for g in guidance])
     sees = [v.sees for v in sc.vehicles]
     ids = tuple(v.id for v in sc.vehicles)
@@ -247,4 +255,5 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
         distance_vehicles=d_veh_hist[:K], records=records, arrived_at=arrived_at, compute_time=compute,
         decisions=decisions, fleet_min_obstacles=fleet_min_obs, fleet_min_vehicles=fleet_min_veh,
         time_separation_lost=lost_time, initial_separation_lost=initial_lost, guidance=tuple(guidance),
+        obstacle_names=tuple(polys.names),
     )

@@ -45,6 +45,7 @@ class SimResult:
     time_separation_lost: float
     initial_separation_lost: bool
     guidance: tuple = ()
+    obstacle_names: tuple = ()
     _metrics: dict | None = field(default=None, repr=False)
 
     # ------------------------------------------------------------------ metrics

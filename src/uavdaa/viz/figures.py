@@ -80,8 +80,8 @@ def plot_run(result, path=None, *, title=None, straight=True):
         ax.legend(fontsize=7)
         ax.set_title("(b) Heading angle")
         ax = axes[2]
-        for j, o in enumerate(sc.obstacles):
-            ax.plot(t, result.distance_obstacles[:, j], label=o.name)
+        for j, name in enumerate(result.obstacle_names):
+            ax.plot(t, result.distance_obstacles[:, j], label=name)
         for j in range(1, n):
             ax.plot(t, result.distance_vehicles[:, j], label=sc.vehicles[j].id, lw=1.5)
         ax.axhline(R0, ls="--", color="k", lw=1, label=f"R0 = {R0:g} m")

@@ -723,7 +723,7 @@ def zones_to_scenario(
     Returns
     -------
     dict
-        In the ``uavdaa-scenario/1`` format, with ``origin_lonlat``, ``time_limit`` = 1.5 times the
+        In the ``uavdaa-scenario/1`` format, with ``origin_lonlat``, ``time_limit`` = 3 times the
         straight flight time (rounded up to 10 s), and the choices stated in ``about``.
     """
     if not zones.obstacles:
@@ -732,7 +732,7 @@ def zones_to_scenario(
         raise ValueError(f"speed must be > 0 m/s, got {speed!r}")
     path = default_crossing(zones.obstacles, margin=margin)
     length = math.dist(path["start"], path["goal"])
-    time_limit = 10.0 * math.ceil(1.5 * length / speed / 10.0)
+    time_limit = 10.0 * math.ceil(max(3.0 * length / speed, length / speed + 120.0) / 10.0)
     parameters: dict = {"time_limit": time_limit}
     if altitude is not None:
         parameters["altitude"] = float(altitude)
@@ -753,7 +753,7 @@ def zones_to_scenario(
         f"to {path['margin']:.0f} m east of it along the box's middle latitude, at {speed:g} m/s, DGC guidance"
         + (f" (start moved {shifted['start']:.0f} m north out of a zone)" if shifted["start"] else "")
         + (f" (goal moved {shifted['goal']:.0f} m north out of a zone)" if shifted["goal"] else "")
-        + f"; time_limit = {time_limit:.0f} s (1.5 x the straight flight time)."
+        + f"; time_limit = {time_limit:.0f} s (3 x the straight flight time, at least 2 minutes more, room for detours)."
     )
     if altitude is not None:
         inside = len(zones_at_altitude(zones.obstacles, altitude))

@@ -1,0 +1,45 @@
+"""Turn a zone, encounter or track file into a scenario file that 'uavdaa run' flies as it is."""
+from __future__ import annotations
+
+import json
+
+
+def add_arguments(p):
+    p.add_argument("file", help="GeoJSON / ED-269 / ED-318 zones, DAIDALUS .daa/.xyz, MIT LL encounter, "
+                                "traffic JSON (.json/.json.gz) or OpenSky CSV")
+    p.add_argument("--origin", metavar="LON,LAT", help="origin of the local East-North plane (default: the data's centre)")
+    p.add_argument("--format", dest="fmt", help="the input format when it cannot be told from the file: "
+                                                "geojson, ed269, ed318, daidalus, mitll, traffic_json, opensky_csv")
+    p.add_argument("--out", metavar="FILE", help="write the scenario here (default: print it)")
+
+
+def _origin(text):
+    from uavdaa.cli.errors import UserError
+
+    try:
+        lon, lat = (float(x) for x in text.split(","))
+    except ValueError:
+        raise UserError(f"--origin: expected LON,LAT in degrees, got {text!r}") from None
+    if not (-180 <= lon <= 180 and -90 <= lat <= 90):
+        raise UserError(f"--origin: not a longitude/latitude pair: {text!r}")
+    return lon, lat
+
+
+def main(args):
+    from uavdaa.scenario.importers import import_file
+    from uavdaa.scenario.model import scenario_from_dict
+
+    origin = _origin(args.origin) if args.origin else None
+    d = import_file(args.file, origin=origin, fmt=args.fmt)
+    sc = scenario_from_dict(d, where=str(args.file))  # what is written is flyable as it is
+    text = json.dumps(d, indent=2) + "\n"
+    if args.out:
+        from uavdaa.cli.run import _check_writable
+        from uavdaa.experiments.store import atomic_write_text
+
+        _check_writable(args.out)
+        atomic_write_text(args.out, text)
+        print(f"{args.out}: scenario '{sc.name}' with {len(sc.obstacles)} obstacles and {len(sc.vehicles)} vehicles")
+    else:
+        print(text, end="")
+    return 0

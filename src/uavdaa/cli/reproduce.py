@@ -1,0 +1,72 @@
+"""Run the paper's experiments (Table 2, Figs. 5-9) on the reference geometry and compare with the paper.
+
+Writes in DIR: results/ (the Parquet dataset, one row per run), figures/, table2.json, risk_ratios.json,
+summary.md and summary.json. Rerunning with the same --out reuses the finished runs.
+"""
+from __future__ import annotations
+
+import sys
+
+
+def add_arguments(p):
+    from uavdaa.cli.montecarlo import add_executor_arguments
+
+    p.add_argument("what", choices=["table2", "fig5", "fig6", "fig7", "fig8", "fig9", "all"],
+                   help="the experiment (fig6 is table2's box plots), or all")
+    p.add_argument("--out", default="out", metavar="DIR", help="output folder (default out/)")
+    p.add_argument("--runs", type=int, metavar="N",
+                   help="Table 2's number of intruders and Fig. 7's repetitions per sigma (default 100 and 10)")
+    p.add_argument("--seed", type=int, default=0, help="root seed of every campaign (default 0)")
+    add_executor_arguments(p)
+
+
+def main(args):
+    import time
+
+    from uavdaa.cli.main import UserError
+    from uavdaa.cli.montecarlo import check_executor_arguments
+    from uavdaa.experiments.executors import ExecutorError
+    from uavdaa.experiments.paper import reproduce
+    from uavdaa.experiments.store import StoreError
+
+    check_executor_arguments(args)
+    if args.runs is not None and args.runs < 1:
+        raise UserError(f"--runs: must be at least 1, got {args.runs}")
+    if args.seed < 0:
+        raise UserError(f"--seed: must be non-negative, got {args.seed}")
+    t0 = time.perf_counter()
+    try:
+        s = reproduce(args.what, args.out, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
+                      runs=args.runs, seed=args.seed, log=lambda m: print(m, file=sys.stderr))
+    except (StoreError, ExecutorError) as e:
+        raise UserError(str(e)) from None
+    ex = s["experiments"]
+    t = s["timing"]
+    print(f"reproduce {args.what}: {t['runs_flown']} runs flown, {t['runs_reused']} reused, {t['runs_failed']} failed, "
+          f"{time.perf_counter() - t0:.1f} s")
+    if "table2" in ex and "table2" in s["command"]["what"]:
+        for m, d in ex["table2"]["ours"].items():
+            if m == "note":
+                continue
+            p = ex["table2"]["paper"].get(m, {})
+            print(f"  {m:4s} min distance {_r(d['min_distance_m'])} m (paper {_r(p.get('min_distance_m'))}), "
+                  f"flight time {_r(d['flight_time_s'], 1)} s (paper {_r(p.get('flight_time_s'), 1)}), "
+                  f"compute {_n(d['compute_s_per_scenario'], 3)} s (paper {_n(p.get('compute_s_per_scenario'), 1)})")
+    if "fig9" in ex and "fig9" in s["command"]["what"]:
+        g = ex["fig9"]["ours"]["growth"]
+        print(f"  Fig. 9 compute growth (log-log slope): fleet per step {_n(g['fleet_compute_per_step_s']['slope'])}, "
+              f"ownship per decision {_n(g['ownship_compute_per_decision_s']['slope'])}")
+    for n in s.get("notes", []):
+        print(f"  note: {n}")
+    print(f"  summary: {args.out.rstrip('/')}/summary.md")
+    return 0
+
+
+def _n(v, nd=2):
+    return "-" if v is None else f"{v:.{nd}f}"
+
+
+def _r(pair, nd=2):
+    if not pair:
+        return "-"
+    return f"{_n(pair[0], nd)} to {_n(pair[1], nd)}"

@@ -1,0 +1,366 @@
+"""Collision probability of Lee, Shin & Tsourdos, section 3.1: eqs. (1)-(4) and (6).
+
+The paper's eq. (3) replaces the relative-position error ellipse by an isotropic Gaussian of
+variance ``s^2 = sigma_x sigma_y`` centred at the miss distance ``rho`` (eq. 4); the probability
+that it falls in the disc of radius ``R0`` is then ``1 - Q_1(rho / s, R0 / s)`` (Marcum Q), the CDF
+of a non-central chi-square with two degrees of freedom.  The general short-term-encounter case
+(full covariance with correlation, any mean) is eq. (1) itself and is provided by
+:func:`collision_probability`.  See ``design/paper-interpretation.md``, "Collision probability".
+
+Numerics live in ``_marcum`` (eq. 3, relative accuracy ~1e-13 down to 1e-300) and ``_general``
+(eq. 1, relative accuracy ~1e-10); :func:`_pc_isotropic_scalar` is a Numba kernel for eq. (3)
+used by the guidance loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from uavdaa.risk._general import disc_probability
+from uavdaa.risk._marcum import complementary_marcum_q1
+
+__all__ = [
+    "collision_probability",
+    "collision_probability_isotropic",
+    "miss_distance",
+    "protected_radius",
+]
+
+
+def _as_float(name: str, value) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    return arr
+
+
+def _check_nonnegative(name: str, arr: np.ndarray) -> None:
+    if np.any(arr < 0.0):  # NaN compares False and passes through as NaN
+        raise ValueError(f"{name} must be non-negative, got a minimum of {np.nanmin(arr)!r}")
+
+
+def collision_probability_isotropic(miss_distance, sigma_x, sigma_y, radius) -> np.ndarray:
+    """Probability that the isotropic Gaussian of eq. (3) falls inside the protected disc.
+
+    Parameters
+    ----------
+    miss_distance : array_like
+        Mean distance ``rho`` of the relative position from the own ship, m (eq. 4), ``>= 0``.
+    sigma_x, sigma_y : array_like
+        Standard deviations of the relative position error, m, ``>= 0``.  Only the product
+        enters: the Gaussian of eq. (3) has variance ``s^2 = sigma_x * sigma_y``.
+    radius : array_like
+        Disc radius ``R0``, m, ``>= 0`` (``inf`` allowed).
+
+    Returns
+    -------
+    ndarray of float64
+        ``P`` in [0, 1], broadcast shape of the inputs (0-d for scalars).
+
+    Raises
+    ------
+    ValueError
+        If any argument is negative (the message names the argument).
+
+    Notes
+    -----
+    Eq. (3) integrates ``r exp(-(r^2 + rho^2) / 2 s^2) I_0(r rho / s^2) / s^2`` over
+    ``0 <= r <= R0``, which is ``P = 1 - Q_1(rho / s, R0 / s)``
+    ``= ncx2.cdf((R0/s)^2, df=2, nc=(rho/s)^2)``.  It is evaluated with Bessel series, a
+    Poisson-mixture series and a uniform large-argument expansion (``uavdaa.risk._marcum``);
+    the relative error is below ~2e-13 for all ``P >= 1e-300`` (``scipy.special.chndtr`` is
+    wrong by orders of magnitude below ~1e-60).  Degenerate inputs: ``radius == 0 -> 0``,
+    ``radius == inf -> 1``; ``s == 0`` gives the limit indicator ``1`` if ``rho < R0``, ``0`` if
+    ``rho > R0`` and ``0.5`` if ``rho == R0`` (the limit of ``P`` as ``s -> 0`` on the circle);
+    NaN in any argument gives NaN.
+
+    Examples
+    --------
+    >>> float(collision_probability_isotropic(0.0, 1.0, 1.0, 1.0))  # 1 - exp(-1/2)
+    0.3934693402873666
+    >>> collision_probability_isotropic([0.0, 50.0, 200.0], 0.0, 10.0, 50.0)
+    array([1. , 0.5, 0. ])
+    """
+    rho = _as_float("miss_distance", miss_distance)
+    sx = _as_float("sigma_x", sigma_x)
+    sy = _as_float("sigma_y", sigma_y)
+    R = _as_float("radius", radius)
+    for name, arr in (("miss_distance", rho), ("sigma_x", sx), ("sigma_y", sy), ("radius", R)):
+        _check_nonnegative(name, arr)
+    rho, sx, sy, R = np.broadcast_arrays(rho, sx, sy, R)
+    shape = rho.shape
+    rho, sx, sy, R = (np.ravel(x) for x in (rho, sx, sy, R))
+    s = np.sqrt(sx * sy)
+    out = np.full(rho.shape, np.nan)
+    nan = np.isnan(rho) | np.isnan(s) | np.isnan(R)
+    done = nan.copy()
+    m = ~done & np.isinf(R)
+    out[m] = np.where(np.isinf(rho[m]) & np.isinf(R[m]), np.nan, 1.0)
+    done |= m
+    m = ~done & (R == 0.0)
+    out[m] = 0.0
+    done |= m
+    m = ~done & np.isinf(rho)
+    out[m] = 0.0
+    done |= m
+    m = ~done & (s == 0.0)
+    out[m] = np.where(rho[m] < R[m], 1.0, np.where(rho[m] == R[m], 0.5, 0.0))
+    done |= m
+    m = ~done & np.isinf(s)
+    out[m] = 0.0
+    done |= m
+    m = ~done
+    if m.any():
+        sm = s[m]
+        out[m] = complementary_marcum_q1(rho[m] / sm, R[m] / sm, (rho[m] - R[m]) / sm)
+    return out.reshape(shape)
+
+
+def collision_probability(mean, cov, radius) -> np.ndarray:
+    """Exact probability that a 2-D Gaussian falls in the disc of given radius about the origin.
+
+    Parameters
+    ----------
+    mean : array_like, shape (..., 2)
+        Mean relative position (intruder minus own ship), m.
+    cov : array_like, shape (..., 2, 2)
+        Covariance of the relative position, m^2: symmetric positive semi-definite, correlation
+        allowed, singular allowed.
+    radius : array_like, shape (...)
+        Disc radius ``R0``, m, ``>= 0``.
+
+    Returns
+    -------
+    ndarray of float64
+        ``P`` in [0, 1] with the broadcast leading shape of ``mean[..., 0]``, ``cov[..., 0, 0]``
+        and ``radius``.
+
+    Raises
+    ------
+    ValueError
+        ``radius`` negative; ``cov`` not of shape (..., 2, 2), not symmetric (relative tolerance
+        1e-9) or indefinite (eigenvalue below ``-1e-10`` times the largest); ``mean`` not of
+        shape (..., 2).
+
+    Notes
+    -----
+    This is eq. (1) with the Gaussian density of eq. (2) generalised to a full covariance, i.e.
+    the short-term-encounter collision probability of conjunction analysis (Foster 1992; Alfano
+    2005; NASA CARA ``Pc2D_Foster`` / ``PcCircle``).  Eq. (3) is the special case
+    ``cov = sigma_x sigma_y I``.  The method (``uavdaa.risk._general``): principal axes with an
+    error-free determinant, reduction to an exact 1-D integral along a well-chosen outer axis
+    with the chord probability in closed form, and composite Gauss-Legendre quadrature on the
+    support of the integrand.  Relative error against 40-digit quadrature is below 1e-9 on the
+    published CARA cases, deep tails to 1e-70, axis ratios to 1e5 and radii far larger than the
+    small axis.
+
+    Degenerate input: ``radius == 0 -> 0``, ``radius == inf -> 1``; rank-1 covariance -> the
+    probability of the chord cut from the line of the Gaussian; rank 0 -> indicator of
+    ``|mean| < radius`` (``0.5`` on the circle); an exactly isotropic covariance uses eq. (3);
+    NaN (or inf in ``cov``) in an element -> NaN for that element.
+
+    Examples
+    --------
+    >>> round(float(collision_probability([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]], 1.0)), 12)
+    0.393469340287
+    >>> collision_probability([[0.0, 2.0], [0.0, 0.5]], [[4.0, 0.0], [0.0, 0.0]], 1.0)
+    array([0.        , 0.30780452])
+    """
+    mean = np.asarray(mean, dtype=np.float64)
+    cov = np.asarray(cov, dtype=np.float64)
+    R = np.asarray(radius, dtype=np.float64)
+    if mean.ndim < 1 or mean.shape[-1] != 2:
+        raise ValueError(f"mean must have shape (..., 2), got {mean.shape}")
+    if cov.ndim < 2 or cov.shape[-2:] != (2, 2):
+        raise ValueError(f"cov must have shape (..., 2, 2), got {cov.shape}")
+    _check_nonnegative("radius", R)
+    shape = np.broadcast_shapes(mean.shape[:-1], cov.shape[:-2], R.shape)
+    mx = np.broadcast_to(mean[..., 0], shape).ravel()
+    my = np.broadcast_to(mean[..., 1], shape).ravel()
+    cxx = np.broadcast_to(cov[..., 0, 0], shape).ravel()
+    cxy = np.broadcast_to(cov[..., 0, 1], shape).ravel()
+    cyx = np.broadcast_to(cov[..., 1, 0], shape).ravel()
+    cyy = np.broadcast_to(cov[..., 1, 1], shape).ravel()
+    Rf = np.broadcast_to(R, shape).ravel()
+
+    finite_cov = np.isfinite(cxx) & np.isfinite(cxy) & np.isfinite(cyx) & np.isfinite(cyy)
+    valid = finite_cov & ~(np.isnan(mx) | np.isnan(my) | np.isnan(Rf))
+    scale = np.abs(cxx) + np.abs(cyy) + np.abs(cxy) + np.abs(cyx)
+    asym = np.abs(cxy - cyx) > 1e-9 * scale
+    if np.any(asym & finite_cov):
+        raise ValueError("cov must be symmetric (cov[..., 0, 1] == cov[..., 1, 0])")
+    c_off = 0.5 * (cxy + cyx)
+    bad_diag = (cxx < 0.0) | (cyy < 0.0)
+    lam_max = 0.5 * (cxx + cyy) + np.hypot(0.5 * (cxx - cyy), c_off)
+    with np.errstate(invalid="ignore"):
+        det = cxx * cyy - c_off * c_off
+    indefinite = bad_diag | (det < -1e-10 * lam_max * lam_max)
+    if np.any(indefinite & finite_cov):
+        raise ValueError("cov must be positive semi-definite (it has a negative eigenvalue)")
+
+    out = np.full(mx.shape, np.nan)
+    idx = np.nonzero(valid)[0]
+    if idx.size:
+        out[idx] = disc_probability(mx[idx], my[idx], cxx[idx], c_off[idx], cyy[idx], Rf[idx])
+    return out.reshape(shape)
+
+
+def miss_distance(relative_position, relative_velocity) -> np.ndarray:
+    """Predicted miss distance ``rho`` of eq. (4).
+
+    Parameters
+    ----------
+    relative_position : array_like, shape (..., 2)
+        ``r = p_intruder - p_own``, m.
+    relative_velocity : array_like, shape (..., 2)
+        ``v = v_intruder - v_own``, m/s (velocity of the intruder relative to the own ship).
+
+    Returns
+    -------
+    ndarray of float64, shape (...)
+        If the objects are closing (``d|r|/dt < 0``, i.e. ``r . v < 0``) the distance of closest
+        approach of the straight relative track, ``|r x v| / |v|``; otherwise (separating,
+        tangential or ``v = 0``) the current range ``|r|``.
+
+    Notes
+    -----
+    Eq. (4) writes ``rho = R |sin(psi - phi_rel)|`` when ``|psi - phi_rel| < pi/2`` and ``R``
+    otherwise, with ``psi`` the line-of-sight angle and ``phi_rel`` the direction of the own
+    ship's velocity relative to the intruder (``-v``); ``|psi - phi_rel| < pi/2`` is exactly
+    ``r . v < 0``.
+
+    Examples
+    --------
+    >>> miss_distance([[100.0, 10.0], [100.0, 10.0], [3.0, 4.0]], [[-5.0, 0.0], [5.0, 0.0], [0.0, 0.0]])
+    array([10., 100.49875621, 5.])
+    """
+    r = np.asarray(relative_position, dtype=np.float64)
+    v = np.asarray(relative_velocity, dtype=np.float64)
+    if r.shape[-1:] != (2,) or v.shape[-1:] != (2,):
+        raise ValueError("relative_position and relative_velocity must have shape (..., 2)")
+    r, v = np.broadcast_arrays(r, v)
+    rng = np.hypot(r[..., 0], r[..., 1])
+    speed = np.hypot(v[..., 0], v[..., 1])
+    closing = (r[..., 0] * v[..., 0] + r[..., 1] * v[..., 1]) < 0.0
+    cross = np.abs(r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cpa = cross / speed
+    return np.where(closing, cpa, rng)
+
+
+def protected_radius(R0, sigma_x, sigma_y, probability) -> np.ndarray:
+    """Enlarged separation radius of eq. (6): ``Rp = R0 + 3 sqrt(sigma_x sigma_y) P``.
+
+    Parameters
+    ----------
+    R0 : array_like
+        Minimum separation, m.
+    sigma_x, sigma_y : array_like
+        Standard deviations of the relative position error, m.
+    probability : array_like
+        Collision probability ``P`` of eq. (3), in [0, 1].
+
+    Returns
+    -------
+    ndarray of float64
+        ``Rp`` in m, broadcast shape of the inputs.
+
+    Examples
+    --------
+    >>> float(protected_radius(50.0, 10.0, 40.0, 0.5))
+    80.0
+    >>> float(protected_radius(50.0, 10.0, 40.0, np.nan))
+    nan
+    """
+    R0 = np.asarray(R0, dtype=np.float64)
+    sx = np.asarray(sigma_x, dtype=np.float64)
+    sy = np.asarray(sigma_y, dtype=np.float64)
+    p = np.asarray(probability, dtype=np.float64)
+    return R0 + 3.0 * np.sqrt(sx * sy) * p
+
+
+@numba.njit(cache=True)
+def _pc_isotropic_scalar(rho, s, R):
+    """Eq. (3) for scalar floats, callable from ``numba.njit`` code (``s`` = sqrt(sx sy)).
+
+    Same contract and branches as :func:`collision_probability_isotropic` for valid input (no
+    argument checks): ``1 - Q_1(rho/s, R/s)`` as a Poisson/Bessel mixture.  With ``a = rho/s``,
+    ``b = R/s``, ``x = a b`` and ``zeta = min(a,b)/max(a,b)`` the mixture is summed as
+    ``exp(-(a-b)^2/2) sum zeta^k Ie_k(x)`` with ``Ie_k`` from Miller's backward recurrence
+    (rescaled against overflow, normalised by ``Ie_0 + 2 sum Ie_k = 1``); for ``a < b < 0.1``
+    the double Poisson series is used instead.  Relative error ~1e-13 where ``P > 1e-300``;
+    cost grows like ``x + 9 sqrt(x)`` iterations.
+    """
+    if rho != rho or s != s or R != R:
+        return math.nan
+    if R == 0.0:
+        return 0.0
+    if math.isinf(R):
+        return 1.0
+    if math.isinf(rho):
+        return 0.0
+    if s == 0.0:
+        if rho < R:
+            return 1.0
+        if rho == R:
+            return 0.5
+        return 0.0
+    a = rho / s
+    b = R / s
+    d = (rho - R) / s
+    delta2 = 0.5 * d * d
+    if d > 0.0 and delta2 > 760.0:
+        return 0.0
+    if d <= 0.0 and delta2 > 40.0:
+        return 1.0
+    if a == 0.0:
+        return -math.expm1(-0.5 * b * b)
+    if a < b and b < 0.1:
+        lam = 0.5 * a * a
+        y = 0.5 * b * b
+        ly = lam * y
+        e_next = 0.0
+        e_vals = np.zeros(7)
+        for j in range(18, -1, -1):
+            e_next = y / (j + 1) * (1.0 + e_next)
+            if j <= 6:
+                e_vals[j] = e_next
+        total = 0.0
+        coef = 1.0
+        for j in range(7):
+            total += coef * e_vals[j]
+            coef = coef * ly / ((j + 1.0) * (j + 1.0))
+        return math.exp(-(lam + y)) * total
+    x = a * b
+    zeta = min(a, b) / max(a, b)
+    pref = math.exp(-delta2)
+    if x < 1e-8:
+        ex = math.exp(-x)
+        ie0 = ex * (1.0 + 0.25 * x * x)
+        s1 = zeta * ex * 0.5 * x * (1.0 + 0.125 * x * x) + zeta * zeta * ex * 0.125 * x * x
+        if d > 0.0:
+            return pref * s1
+        return 1.0 - pref * (ie0 + s1)
+    n_start = int(math.ceil(x + 9.0 * math.sqrt(x) + 14.0))
+    y_next = 0.0
+    y_cur = 1.0
+    horner = 0.0
+    tail = 0.0
+    two_over_x = 2.0 / x
+    for k in range(n_start, 0, -1):
+        horner = zeta * (y_cur + horner)
+        tail += y_cur
+        y_prev = (k * two_over_x) * y_cur + y_next
+        y_next = y_cur
+        y_cur = y_prev
+        if y_cur > 1e250:
+            y_cur *= 1e-250
+            y_next *= 1e-250
+            horner *= 1e-250
+            tail *= 1e-250
+    norm = y_cur + 2.0 * tail
+    s1 = horner / norm
+    if d > 0.0:
+        return pref * s1
+    return 1.0 - pref * (y_cur / norm + s1)

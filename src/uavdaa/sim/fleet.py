@@ -1,0 +1,901 @@
+"""The fast fleet stepper: every vehicle's sensing, DGC decision and motion in compiled loops.
+
+`uavdaa.sim.engine.simulate` is the readable reference (and the test oracle); this module flies
+the same scenarios, for fleets in which every vehicle flies 'dgc' or 'straight', with the same
+semantics step for step, and scales to 10 000 vehicles:
+
+* one compiled step (`_step`) does sensing, all decisions (the compiled `dgc_decide` called from a
+  numba loop over vehicles, each vehicle's intruders given as a CSR row), kinematics, metrics and
+  arrivals; a compiled run loop (`_run`) repeats it, so a whole flight costs one Python call;
+* **dense sensing** reproduces the engine exactly: the same noise draws from the same
+  `numpy.random.Generator` in the same order (observers x targets x 2 positions, then velocities),
+  the same low-pass arithmetic, every active vehicle handed to every observer. Its cost is
+  O(observers x vehicles) per step, for small fleets and the single-intruder campaigns;
+* **sparse sensing** is O(N log N) per step: a uniform-grid neighbour search
+  (`uavdaa.sim.spatial`) finds each observer's candidate intruders, and only those pairs carry a
+  filter. It relies on the low-pass filter being linear: an estimate is the filtered true track of
+  the target (one per target, shared by all observers) plus an observer-target noise that is an
+  AR(1) process with known marginal and transition laws. A pair's noise is drawn from its exact
+  marginal when the pair first becomes a candidate and propagated exactly over any gap when it
+  returns, so estimates have the engine's distribution (not its draws). Candidates are the targets
+  whose filtered track lies within the recognition range plus 7.75 noise standard deviations
+  (a missed recognition has probability below 1e-13 per pair and step); the guidance kernel
+  applies the exact recognition test to the estimate as in the engine.
+
+Differences from the engine, all documented in docs/performance.md: no scripted vehicles, no
+Kalman filter, no decision records (``records`` is empty; the side switches of the ownship are
+counted inside the loop), and ``compute_time`` apportions the measured wall time of the run to the
+vehicles by their numbers of decisions.
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numba
+import numpy as np
+
+from uavdaa.geometry.angles import wrap_scalar
+from uavdaa.geometry.polygon import signed_distance_kernel
+from uavdaa.guidance._kernel import CFG_DT, CFG_K, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIZE, RESOLVING, dgc_decide
+from uavdaa.sim.result import SimResult
+from uavdaa.sim.spatial import grid_min_pair_below, grid_neighbours
+
+__all__ = ["FleetStepper", "simulate_fleet", "simulate_batch", "fleet_supported"]
+
+# vehicle codes
+LAW_DGC, LAW_STRAIGHT = 0, 1
+SEES_ALL, SEES_OBSTACLES, SEES_NONE = 0, 1, 2
+FILTER_LOWPASS, FILTER_PREDICT, FILTER_NONE = 0, 1, 2
+DENSE, SPARSE = 0, 1
+
+# layout of the parameter vector P
+(P_DT, P_R0, P_CAPTURE, P_STEPS, P_RMAX, P_SIGMA, P_VSIGMA, P_ALPHA, P_FILTER, P_RC, P_SIG_ISO, P_KEEP,
+ P_MARGIN_K, P_PAIR_H) = range(14)
+P_SIZE = 14
+
+# layout of the accumulator vector A (metrics and counters carried across steps)
+(A_FLEET_OBS, A_FLEET_VEH, A_OWN_OBS, A_OWN_VEH, A_LOST, A_PATH, A_SWITCHES, A_LAST_SIDE, A_PREV_X,
+ A_PREV_Y, A_HAS_PREV, A_CAND, A_REC, A_CAND_LAST, A_REC_LAST, A_DEC_LAST) = range(16)
+A_SIZE = 16
+
+MARGIN_SIGMAS = 7.75  # exp(-7.75^2 / 2) < 1e-13: chance that noise carries a non-candidate inside R_RC
+KEEP_CORRELATION = 1e-9  # drop a pair's noise state once its correlation with the future is below this
+
+
+# ----------------------------------------------------------------------------- compiled core
+@numba.njit(cache=True)
+def _metrics_at(k, pos, active, poly_x, poly_y, poly_off, A, own_dobs, own_dveh, dense, pair_h):
+    """Separations at step k (after the move, before arrivals), as engine.simulate's metrics_at.
+
+    Updates the fleet and ownship minima in A and the ownship's path; fills the ownship's distances
+    to each obstacle and vehicle (NaN where not defined). Returns the ownship's separation.
+    """
+    n = pos.shape[0]
+    J = poly_off.shape[0] - 1
+    own_sep = np.inf
+    own_active = active[0]
+    for j in range(J):
+        own_dobs[j] = np.nan
+    if J > 0:
+        for i in range(n):
+            if not active[i]:
+                continue
+            for j in range(J):
+                sd = signed_distance_kernel(pos[i, 0], pos[i, 1], poly_x[poly_off[j]:poly_off[j + 1]],
+                                            poly_y[poly_off[j]:poly_off[j + 1]])
+                if sd < A[A_FLEET_OBS]:
+                    A[A_FLEET_OBS] = sd
+                if i == 0:
+                    own_dobs[j] = sd
+                    if sd < A[A_OWN_OBS]:
+                        A[A_OWN_OBS] = sd
+                    if sd < own_sep:
+                        own_sep = sd
+    # fleet minimum between vehicles
+    if dense:
+        for i in range(n):
+            if not active[i]:
+                continue
+            for j in range(i + 1, n):
+                if active[j]:
+                    d = math.hypot(pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1])
+                    if d < A[A_FLEET_VEH]:
+                        A[A_FLEET_VEH] = d
+    else:
+        d = grid_min_pair_below(pos[:, 0].copy(), pos[:, 1].copy(), active, pair_h, A[A_FLEET_VEH])
+        if d < A[A_FLEET_VEH]:
+            A[A_FLEET_VEH] = d
+    for j in range(n):
+        own_dveh[j] = np.nan
+    if own_active:
+        for j in range(1, n):
+            if active[j]:
+                d = math.hypot(pos[0, 0] - pos[j, 0], pos[0, 1] - pos[j, 1])
+                own_dveh[j] = d
+                if d < A[A_OWN_VEH]:
+                    A[A_OWN_VEH] = d
+                if d < own_sep:
+                    own_sep = d
+        if A[A_HAS_PREV] > 0.0:
+            A[A_PATH] += math.hypot(pos[0, 0] - A[A_PREV_X], pos[0, 1] - A[A_PREV_Y])
+        A[A_PREV_X] = pos[0, 0]
+        A[A_PREV_Y] = pos[0, 1]
+        A[A_HAS_PREV] = 1.0
+    return own_sep
+
+
+@numba.njit(cache=True)
+def _sense_dense(k, P, pos, vel, observer, obs_row, active, deciding, e_pos, e_vel, rng):
+    """The engine's sensing, draw for draw: every observer measures every target, then filters.
+
+    Returns CSR arrays over the deciding vehicles: each active observer's row holds every other
+    active vehicle, in index order, as engine.simulate passes them.
+    """
+    n = pos.shape[0]
+    n_obs = e_pos.shape[0]
+    if n_obs > 0:
+        zp = np.empty((n_obs, n, 2))
+        zv = np.empty((n_obs, n, 2))
+        for r in range(n_obs):
+            for j in range(n):
+                for c in range(2):
+                    zp[r, j, c] = rng.standard_normal()
+        for r in range(n_obs):
+            for j in range(n):
+                for c in range(2):
+                    zv[r, j, c] = rng.standard_normal()
+        sig = P[P_SIGMA]
+        vs = P[P_VSIGMA]
+        alpha = P[P_ALPHA]
+        kind = int(P[P_FILTER])
+        dt = P[P_DT]
+        first = k == 0
+        for r in range(n_obs):
+            for j in range(n):
+                for c in range(2):
+                    mp = pos[j, c] + zp[r, j, c] * sig
+                    mv = vel[j, c] + zv[r, j, c] * vs
+                    if first or kind == FILTER_NONE:
+                        e_pos[r, j, c] = mp
+                        e_vel[r, j, c] = mv
+                    else:
+                        if kind == FILTER_PREDICT:
+                            e_pos[r, j, c] = e_pos[r, j, c] + e_vel[r, j, c] * dt
+                        e_pos[r, j, c] += alpha * (mp - e_pos[r, j, c])
+                        if vs == 0.0:
+                            e_vel[r, j, c] = mv
+                        else:
+                            e_vel[r, j, c] = e_vel[r, j, c] + alpha * (mv - e_vel[r, j, c])
+    n_act = 0
+    for j in range(n):
+        if active[j]:
+            n_act += 1
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        indptr[i] = m
+        if active[i] and deciding[i] and observer[i]:
+            m += n_act - 1
+    indptr[n] = m
+    nb_pos = np.empty((m, 2))
+    nb_vel = np.empty((m, 2))
+    idx = np.empty(m, dtype=np.int64)
+    q = 0
+    for i in range(n):
+        if not (active[i] and deciding[i] and observer[i]):
+            continue
+        r = obs_row[i]
+        for j in range(n):
+            if j != i and active[j]:
+                idx[q] = j
+                nb_pos[q, 0] = e_pos[r, j, 0]
+                nb_pos[q, 1] = e_pos[r, j, 1]
+                nb_vel[q, 0] = e_vel[r, j, 0]
+                nb_vel[q, 1] = e_vel[r, j, 1]
+                q += 1
+    return indptr, idx, nb_pos, nb_vel
+
+
+@numba.njit(cache=True)
+def _ar1_var(s, a, b, k):
+    """Variance of the filtered noise k steps after the first measurement (x_0 = s z_0)."""
+    if b <= 0.0:
+        return s * s
+    b2k = b ** (2 * k)
+    return s * s * (b2k + a * a * (1.0 - b2k) / (1.0 - b * b))
+
+
+@numba.njit(cache=True)
+def _ar1_gap(s, a, b, d):
+    """(coefficient, innovation std) of the filtered noise over d >= 1 steps."""
+    if b <= 0.0:
+        return 0.0, s
+    b2d = b ** (2 * d)
+    return b ** d, s * a * math.sqrt((1.0 - b2d) / (1.0 - b * b))
+
+
+@numba.njit(cache=True)
+def _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys, noise, last, rng):
+    """Sensing of candidate pairs only; see the module notes. Returns CSR rows and the new pair state."""
+    n = pos.shape[0]
+    sig = P[P_SIGMA]
+    vs = P[P_VSIGMA]
+    alpha = P[P_ALPHA]
+    kind = int(P[P_FILTER])
+    dt = P[P_DT]
+    a = 1.0 if kind == FILTER_NONE else alpha
+    b = 1.0 - a
+    # filtered true tracks, one per target
+    for j in range(n):
+        for c in range(2):
+            if k == 0 or kind == FILTER_NONE:
+                S[j, c] = pos[j, c]
+            else:
+                if kind == FILTER_PREDICT:
+                    S[j, c] = S[j, c] + Sv[j, c] * dt
+                S[j, c] += alpha * (pos[j, c] - S[j, c])
+            if k == 0 or kind == FILTER_NONE or vs == 0.0:
+                Sv[j, c] = vel[j, c]
+            else:
+                Sv[j, c] = Sv[j, c] + alpha * (vel[j, c] - Sv[j, c])
+    var_p = _ar1_var(sig, a, b, k)
+    var_v = _ar1_var(vs, a, b, k)
+    sd_p = math.sqrt(var_p)
+    sd_v = math.sqrt(var_v)
+    radius = P[P_RC] + max(1.0, P[P_MARGIN_K] * sd_p)
+    indptr, idx = grid_neighbours(pos[:, 0].copy(), pos[:, 1].copy(), querying, S[:, 0].copy(), S[:, 1].copy(),
+                                  active, radius, True)
+    m = idx.shape[0]
+    nb_pos = np.empty((m, 2))
+    nb_vel = np.empty((m, 2))
+    mo = keys.shape[0]
+    keep = int(P[P_KEEP])
+    out_keys = np.empty(m + mo, dtype=np.int64)
+    out_noise = np.empty((m + mo, 4))
+    out_last = np.empty(m + mo, dtype=np.int64)
+    p = 0
+    w = 0
+    for i in range(n):
+        for q in range(indptr[i], indptr[i + 1]):
+            j = idx[q]
+            key = np.int64(i) * n + j
+            while p < mo and keys[p] < key:
+                if k - last[p] < keep:
+                    out_keys[w] = keys[p]
+                    out_last[w] = last[p]
+                    for c in range(4):
+                        out_noise[w, c] = noise[p, c]
+                    w += 1
+                p += 1
+            nx = 0.0
+            ny = 0.0
+            nvx = 0.0
+            nvy = 0.0
+            if p < mo and keys[p] == key:
+                d = k - last[p]
+                cp, ip = _ar1_gap(sig, a, b, d)
+                cv, iv = _ar1_gap(vs, a, b, d)
+                if sig > 0.0:
+                    nx = cp * noise[p, 0] + ip * rng.standard_normal()
+                    ny = cp * noise[p, 1] + ip * rng.standard_normal()
+                if vs > 0.0:
+                    nvx = cv * noise[p, 2] + iv * rng.standard_normal()
+                    nvy = cv * noise[p, 3] + iv * rng.standard_normal()
+                p += 1
+            else:
+                if sig > 0.0:
+                    nx = sd_p * rng.standard_normal()
+                    ny = sd_p * rng.standard_normal()
+                if vs > 0.0:
+                    nvx = sd_v * rng.standard_normal()
+                    nvy = sd_v * rng.standard_normal()
+            out_keys[w] = key
+            out_last[w] = k
+            out_noise[w, 0] = nx
+            out_noise[w, 1] = ny
+            out_noise[w, 2] = nvx
+            out_noise[w, 3] = nvy
+            w += 1
+            nb_pos[q, 0] = S[j, 0] + nx
+            nb_pos[q, 1] = S[j, 1] + ny
+            if vs > 0.0:
+                nb_vel[q, 0] = Sv[j, 0] + nvx
+                nb_vel[q, 1] = Sv[j, 1] + nvy
+            else:
+                nb_vel[q, 0] = Sv[j, 0]
+                nb_vel[q, 1] = Sv[j, 1]
+    while p < mo:
+        if k - last[p] < keep:
+            out_keys[w] = keys[p]
+            out_last[w] = last[p]
+            for c in range(4):
+                out_noise[w, c] = noise[p, c]
+            w += 1
+        p += 1
+    return indptr, idx, nb_pos, nb_vel, out_keys[:w].copy(), out_noise[:w].copy(), out_last[:w].copy()
+
+
+@numba.njit(cache=True)
+def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, sig_iso):
+    """Every active vehicle's decision: the compiled DGC kernel on its CSR row of intruders.
+
+    The memory of a DGC vehicle is what `DGC.command` keeps: the side it resolved on and the
+    object that defined the edge, by a stable key (``prev_key``: vehicle index j >= 0 for an
+    intruder, -2 - p for polygon p, -1 for none), mapped to the kernel's object index of this call.
+    """
+    n = pos.shape[0]
+    m = nb_pos.shape[0]
+    nb_sig = np.full(m, sig_iso)
+    state = np.empty(6)
+    cand = 0
+    rec = 0
+    dec = 0
+    for i in range(n):
+        u[i] = 0.0
+        if not active[i]:
+            continue
+        dec += 1
+        decisions[i] += 1
+        cfg = cfgs[i]
+        if law[i] == LAW_STRAIGHT:
+            # uavdaa.guidance.straight.Straight
+            ui = cfg[CFG_K] * wrap_scalar(math.atan2(goal[i, 1] - pos[i, 1], goal[i, 0] - pos[i, 0]) - heading[i])
+            r = cfg[CFG_RMAX]
+            if r > 0.0:
+                ui = max(-r, min(r, ui))
+            u[i] = ui
+            continue
+        state[0] = pos[i, 0]
+        state[1] = pos[i, 1]
+        state[2] = heading[i]
+        state[3] = speed[i]
+        state[4] = goal[i, 0]
+        state[5] = goal[i, 1]
+        lo = indptr[i]
+        hi = indptr[i + 1]
+        if sees[i] != SEES_ALL:
+            lo = hi
+        if sees[i] == SEES_NONE:
+            px = poly_x[:0]
+            py = poly_y[:0]
+            po = poly_off[:1]
+            prc = poly_rc[:0]
+        else:
+            px = poly_x
+            py = poly_y
+            po = poly_off
+            prc = poly_rc
+        N = hi - lo
+        prev = 0
+        prev_owner = -1
+        if commit[i] and prev_side[i] != 0:
+            prev = prev_side[i]
+            key = prev_key[i]
+            if key <= -2:
+                prev_owner = N + (-2 - key)
+            elif key >= 0:
+                for q in range(N):
+                    if idx[lo + q] == key:
+                        prev_owner = q
+                        break
+        res = dgc_decide(state, px, py, po, prc, nb_pos[lo:hi], nb_vel[lo:hi], nb_sig[lo:hi], cfg, prev,
+                         prev_owner)
+        if sees[i] == SEES_ALL:
+            cand += N
+            o_rec = res[10]
+            for q in range(N):
+                if o_rec[q]:
+                    rec += 1
+        u[i] = res[0]
+        status = res[1]
+        side = res[2]
+        owner = res[3]
+        if status == RESOLVING:
+            prev_side[i] = side
+            if owner < 0:
+                prev_key[i] = -1
+            elif owner < N:
+                prev_key[i] = idx[lo + owner]
+            else:
+                prev_key[i] = -2 - (owner - N)
+            if i == 0:
+                if A[A_LAST_SIDE] != 0.0 and side != A[A_LAST_SIDE]:
+                    A[A_SWITCHES] += 1.0
+                A[A_LAST_SIDE] = side
+        else:
+            prev_side[i] = 0
+            prev_key[i] = -1
+    A[A_CAND] += cand
+    A[A_REC] += rec
+    A[A_CAND_LAST] = cand
+    A[A_REC_LAST] = rec
+    A[A_DEC_LAST] = dec
+
+
+@numba.njit(cache=True)
+def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row, cfgs, commit,
+          prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel, S, Sv,
+          keys, noise, last, own_dobs, own_dveh, rng):
+    """One step k -> k + 1 of engine.simulate's loop for the whole fleet; returns the pair state."""
+    n = pos.shape[0]
+    dt = P[P_DT]
+    deciding = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        deciding[i] = law[i] == LAW_DGC and sees[i] == SEES_ALL
+    if mode == DENSE:
+        indptr, idx, nb_pos, nb_vel = _sense_dense(k, P, pos, vel, observer, obs_row, active, deciding, e_pos, e_vel,
+                                              rng)
+    else:
+        querying = np.zeros(n, dtype=np.bool_)
+        for i in range(n):
+            querying[i] = active[i] and deciding[i]
+        indptr, idx, nb_pos, nb_vel, keys, noise, last = _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys,
+                                                                  noise, last, rng)
+    _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, P[P_SIG_ISO])
+    rmax = P[P_RMAX]
+    # kinematics: uavdaa.sim.kinematics.arc_step, operation for operation
+    for i in range(n):
+        if not active[i]:
+            continue
+        ui = u[i]
+        if rmax > 0.0:
+            ui = min(max(ui, -rmax), rmax)
+            u[i] = ui
+        half = 0.5 * ui * dt
+        xx = np.pi * (half / np.pi)
+        sinc = 1.0 if xx == 0.0 else math.sin(xx) / xx
+        chord = speed[i] * dt * sinc
+        mid = heading[i] + half
+        pos[i, 0] = pos[i, 0] + chord * math.cos(mid)
+        pos[i, 1] = pos[i, 1] + chord * math.sin(mid)
+        h = wrap_scalar(heading[i] + 2.0 * half)
+        heading[i] = h
+        vel[i, 0] = speed[i] * math.cos(h)
+        vel[i, 1] = speed[i] * math.sin(h)
+    t = (k + 1) * dt
+    own_sep = _metrics_at(k + 1, pos, active, poly_x, poly_y, poly_off, A, own_dobs, own_dveh, mode == DENSE,
+                          P[P_PAIR_H])
+    if own_sep < P[P_R0] and active[0]:
+        A[A_LOST] += dt
+    cap = P[P_CAPTURE]
+    for i in range(n):
+        if active[i] and math.hypot(goal[i, 0] - pos[i, 0], goal[i, 1] - pos[i, 1]) <= cap:
+            active[i] = False
+            arrived_at[i] = t
+    return keys, noise, last
+
+
+@numba.njit(cache=True)
+def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, sees, observer, obs_row, cfgs,
+         commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel,
+         S, Sv, keys, noise, last, own_dobs, own_dveh, rng):
+    """Steps until every vehicle that must arrive has, or the time limit; returns (k, pair state)."""
+    steps_max = int(P[P_STEPS])
+    n = pos.shape[0]
+    while k < steps_max:
+        left = False
+        for i in range(n):
+            if active[i] and must_arrive[i]:
+                left = True
+                break
+        if not left:
+            break
+        keys, noise, last = _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row,
+                                  cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off,
+                                  poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng)
+        k += 1
+    return k, keys, noise, last
+
+
+# ----------------------------------------------------------------------------- packing
+def fleet_supported(scenario, *, method=None, filter=None) -> str | None:
+    """None when the fleet stepper can fly the scenario, else the reason it cannot."""
+    from uavdaa.scenario.io import load_scenario
+
+    sc = load_scenario(scenario)
+    kind = filter or sc.parameters.sensor.filter
+    if kind not in ("lowpass", "lowpass-predict", "none"):
+        return f"filter {kind!r} (the fleet stepper has 'lowpass', 'lowpass-predict' and 'none')"
+    for i, v in enumerate(sc.vehicles):
+        g = method if (i == 0 and method is not None) else v.guidance
+        if g not in ("dgc", "straight"):
+            return f"vehicles[{i}] ('{v.id}') flies {g!r} (the fleet stepper flies 'dgc' and 'straight')"
+        if v.trajectory is not None:
+            return f"vehicles[{i}] ('{v.id}') has a recorded trajectory"
+    return None
+
+
+class _Packed:
+    """A scenario as the arrays the compiled loop reads."""
+
+    def __init__(self, sc, method=None, law_overrides=None, filter=None, sensing="auto"):
+        from uavdaa.guidance.dgc import DGC
+        from uavdaa.guidance.straight import Straight
+
+        why = fleet_supported(sc, method=method, filter=filter)
+        if why is not None:
+            raise ValueError(f"fleet stepper: cannot fly {why}; use uavdaa.sim.simulate")
+        p = sc.parameters
+        self.scenario = sc
+        n = len(sc.vehicles)
+        self.n = n
+        guidance = [v.guidance for v in sc.vehicles]
+        if method is not None:
+            guidance[0] = method
+        self.guidance = tuple(guidance)
+        sees_code = {"all": SEES_ALL, "obstacles": SEES_OBSTACLES, "none": SEES_NONE}
+        self.law = np.array([LAW_DGC if g == "dgc" else LAW_STRAIGHT for g in guidance], dtype=np.int64)
+        self.sees = np.array([sees_code[v.sees] for v in sc.vehicles], dtype=np.int64)
+        cfgs = np.zeros((n, CFG_SIZE))
+        commit = np.zeros(n, dtype=np.bool_)
+        cache = {}
+        for i, g in enumerate(guidance):
+            ov = dict(law_overrides or {}) if i == 0 else {}
+            key = (g, tuple(sorted(ov.items())))
+            if key not in cache:
+                if g == "dgc":
+                    law = DGC.from_parameters(p, **ov)
+                    cache[key] = (law._cfg.copy(), law._commit)
+                else:
+                    sp = Straight(**{"K": p.K, "turn_rate_limit": p.turn_rate_limit, **ov}).params
+                    c = np.zeros(CFG_SIZE)
+                    c[CFG_K] = sp["K"]
+                    c[CFG_R0] = p.R0
+                    c[CFG_DT] = p.dt
+                    c[CFG_RC] = p.recognition_range_intruder
+                    c[CFG_RMAX] = float(sp["turn_rate_limit"]) if sp["turn_rate_limit"] is not None else 0.0
+                    cache[key] = (c, False)
+            cfgs[i], commit[i] = cache[key]
+        self.cfgs = cfgs
+        self.commit = commit
+        self.speed = np.array([v.speed for v in sc.vehicles], dtype=float)
+        self.pos0 = np.array([v.start for v in sc.vehicles], dtype=float).reshape(n, 2)
+        self.goal = np.ascontiguousarray(np.array([v.goal for v in sc.vehicles], dtype=float).reshape(n, 2))
+        self.heading0 = np.array([
+            v.heading if v.heading is not None else math.atan2(*(v.goal - v.start)[::-1]) for v in sc.vehicles
+        ], dtype=float)
+        self.vel0 = np.ascontiguousarray(np.stack([self.speed * np.cos(self.heading0),
+                                                   self.speed * np.sin(self.heading0)], axis=1))
+        self.observer = np.array([v.sees == "all" for v in sc.vehicles], dtype=np.bool_)
+        self.obs_row = np.where(self.observer, np.cumsum(self.observer) - 1, -1).astype(np.int64)
+        self.must_arrive = np.array([i == 0 or v.sees == "all" for i, v in enumerate(sc.vehicles)], dtype=np.bool_)
+        from uavdaa.guidance.base import PolygonSet
+
+        polys = PolygonSet([o.vertices for o in sc.obstacles], [o.name for o in sc.obstacles],
+                           recognition_factor=p.recognition_range_obstacle_factor)
+        self.polys = polys
+        self.poly_x = np.ascontiguousarray(polys.x, dtype=float)
+        self.poly_y = np.ascontiguousarray(polys.y, dtype=float)
+        self.poly_off = np.ascontiguousarray(polys.offsets, dtype=np.int64)
+        self.poly_rc = np.ascontiguousarray(polys.recognition_range, dtype=float)
+        kind = filter or p.sensor.filter
+        self.filter = kind
+        fcode = {"lowpass": FILTER_LOWPASS, "lowpass-predict": FILTER_PREDICT, "none": FILTER_NONE}[kind]
+        dt = p.dt
+        alpha = dt / (p.sensor.time_constant(dt) + dt)
+        if sensing == "auto":
+            sensing = "dense" if n <= 64 else "sparse"
+        if sensing not in ("dense", "sparse"):
+            raise ValueError(f"sensing: must be 'auto', 'dense' or 'sparse', got {sensing!r}")
+        if sensing == "sparse" and fcode == FILTER_PREDICT and p.sensor.velocity_sigma > 0:
+            raise ValueError("fleet stepper: sparse sensing has 'lowpass-predict' only without velocity noise")
+        self.sensing = sensing
+        self.mode = DENSE if sensing == "dense" else SPARSE
+        b = 0.0 if fcode == FILTER_NONE else 1.0 - alpha
+        keep = int(math.ceil(math.log(KEEP_CORRELATION) / math.log(b))) if 0.0 < b < 1.0 else 0
+        s2 = np.float64(p.sensor.sigma) ** 2
+        sig_iso = float(np.sqrt(np.sqrt(np.clip(s2, 0, None) * np.clip(s2, 0, None))))
+        rc = float(max([cfgs[i, CFG_RC] for i in range(n) if self.law[i] == LAW_DGC] or [p.recognition_range_intruder]))
+        P = np.zeros(P_SIZE)
+        P[P_DT] = dt
+        P[P_R0] = p.R0
+        P[P_CAPTURE] = p.capture_radius
+        P[P_STEPS] = int(math.ceil(p.time_limit / dt - 1e-9))
+        P[P_RMAX] = float(p.turn_rate_limit) if p.turn_rate_limit is not None else 0.0
+        P[P_SIGMA] = p.sensor.sigma
+        P[P_VSIGMA] = p.sensor.velocity_sigma
+        P[P_ALPHA] = alpha
+        P[P_FILTER] = fcode
+        P[P_RC] = rc
+        P[P_SIG_ISO] = sig_iso
+        P[P_KEEP] = keep
+        P[P_MARGIN_K] = MARGIN_SIGMAS
+        P[P_PAIR_H] = max(rc, 2.0 * p.R0)
+        self.P = P
+        self.steps_max = int(P[P_STEPS])
+
+
+# ----------------------------------------------------------------------------- Python face
+class FleetStepper:
+    """A scenario's fleet flying step by step through the compiled loop.
+
+    Parameters
+    ----------
+    scenario : Scenario, dict, str or path
+        Every vehicle flies 'dgc' or 'straight' (see `fleet_supported`).
+    seed, rng, method, law_overrides, filter
+        As `uavdaa.sim.simulate`.
+    sensing : {'auto', 'dense', 'sparse'}
+        'dense' reproduces engine.simulate draw for draw (O(N^2) per step); 'sparse' scales
+        (O(N log N)) with the same distribution; 'auto' is dense up to 64 vehicles.
+
+    ``step()`` advances one step; ``run()`` flies to the end and returns the `SimResult`.
+    """
+
+    def __init__(self, scenario, *, seed=0, rng=None, method=None, law_overrides=None, filter=None,
+                 sensing="auto"):
+        from uavdaa.scenario.io import load_scenario
+
+        sc = load_scenario(scenario)
+        self._pk = pk = _Packed(sc, method, law_overrides, filter, sensing)
+        self.scenario = sc
+        self.seed = seed
+        self.rng = rng if rng is not None else np.random.default_rng(seed)
+        n = pk.n
+        self.pos = pk.pos0.copy()
+        self.heading = pk.heading0.copy()
+        self.vel = pk.vel0.copy()
+        self.active = np.ones(n, dtype=np.bool_)
+        self.prev_side = np.zeros(n, dtype=np.int64)
+        self.prev_key = np.full(n, -1, dtype=np.int64)
+        self.arrived_at = np.full(n, np.nan)
+        self.decisions = np.zeros(n, dtype=np.int64)
+        self.u = np.zeros(n)
+        A = np.zeros(A_SIZE)
+        A[[A_FLEET_OBS, A_FLEET_VEH, A_OWN_OBS, A_OWN_VEH]] = np.inf
+        self.A = A
+        n_obs = int(pk.observer.sum()) if pk.mode == DENSE else 0
+        self._e_pos = np.zeros((n_obs, n, 2))
+        self._e_vel = np.zeros((n_obs, n, 2))
+        self._S = np.zeros((n, 2))
+        self._Sv = np.zeros((n, 2))
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._noise = np.zeros((0, 4))
+        self._last = np.zeros(0, dtype=np.int64)
+        self.own_dobs = np.full(len(pk.polys), np.nan)
+        self.own_dveh = np.full(n, np.nan)
+        self.k = 0
+        self.wall_time = 0.0
+        own_sep = _metrics_at(0, self.pos, self.active, pk.poly_x, pk.poly_y, pk.poly_off, A, self.own_dobs,
+                              self.own_dveh, pk.mode == DENSE, pk.P[P_PAIR_H])
+        self.initial_separation_lost = bool(own_sep < pk.P[P_R0])
+
+    @property
+    def n(self) -> int:
+        return self._pk.n
+
+    @property
+    def sensing(self) -> str:
+        return self._pk.sensing
+
+    @property
+    def t(self) -> float:
+        return self.k * self._pk.P[P_DT]
+
+    @property
+    def done(self) -> bool:
+        return self.k >= self._pk.steps_max or not bool(np.any(self.active & self._pk.must_arrive))
+
+    @property
+    def last_step_stats(self) -> dict:
+        """Decisions, candidate intruders handed to them and intruders recognised, in the last step."""
+        return {"decisions": int(self.A[A_DEC_LAST]), "candidates": int(self.A[A_CAND_LAST]),
+                "recognised": int(self.A[A_REC_LAST])}
+
+    def step(self):
+        """Advance one step (even past the end condition; see `done`)."""
+        pk = self._pk
+        t0 = _time.perf_counter()
+        self._keys, self._noise, self._last = _step(
+            self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active, pk.law, pk.sees,
+            pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at, self.decisions, self.u,
+            self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv,
+            self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng)
+        self.wall_time += _time.perf_counter() - t0
+        self.k += 1
+        return self
+
+    def run(self, *, record=False, progress=None) -> SimResult:
+        """Fly to the end; ``record`` keeps every step's state (else only the final one)."""
+        pk = self._pk
+        if not record and progress is None:
+            t0 = _time.perf_counter()
+            self.k, self._keys, self._noise, self._last = _run(
+                self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active,
+                pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
+                self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc,
+                self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs,
+                self.own_dveh, self.rng)
+            self.wall_time += _time.perf_counter() - t0
+            return self.result()
+        hist = None
+        if record:
+            hist = {"pos": [], "head": [], "cmd": [], "dobs": [], "dveh": []}
+            self._snapshot(hist, None)
+        while not self.done:
+            before = self.active.copy()
+            self.step()
+            if record:
+                hist["cmd"].append(np.where(before, self.u, np.nan))
+                self._snapshot(hist, before)
+            if progress is not None:
+                progress(self.k, pk.steps_max)
+        return self.result(hist)
+
+    def _snapshot(self, hist, before):
+        # the state at step k, as engine.simulate's metrics_at records it (before that step's arrivals)
+        act = self.active.copy() if before is None else before
+        hist["pos"].append(np.where(act[:, None], self.pos, np.nan))
+        hist["head"].append(np.where(act, self.heading, np.nan))
+        hist["dobs"].append(self.own_dobs.copy())
+        hist["dveh"].append(self.own_dveh.copy())
+
+    def metrics(self) -> dict:
+        """The run's metrics so far, under the names of `SimResult.metrics`."""
+        pk = self._pk
+        sc = self.scenario
+        A = self.A
+        p = sc.parameters
+        dt = float(pk.P[P_DT])
+        arrived = bool(np.isfinite(self.arrived_at[0]))
+        flight = float(self.arrived_at[0]) if arrived else float(self.k * dt)
+        v0 = sc.vehicles[0]
+        straight = float(np.hypot(*(v0.goal - v0.start)))
+        d_obs = float(A[A_OWN_OBS])
+        d_veh = float(A[A_OWN_VEH])
+        guided = [i for i in range(pk.n) if i == 0 or sc.vehicles[i].sees == "all"]
+        total_dec = int(self.decisions.sum())
+        share = self.wall_time / total_dec if total_dec else 0.0
+        path = float(A[A_PATH])
+
+        def fin(x):
+            x = float(x)
+            return x if math.isfinite(x) else None
+
+        return {
+            "scenario": sc.name,
+            "method": pk.guidance[0],
+            "seed": int(self.seed) if self.seed is not None else 0,
+            "min_separation_m": fin(min(d_obs, d_veh)),
+            "min_separation_obstacles_m": fin(d_obs),
+            "min_separation_vehicles_m": fin(d_veh),
+            "fleet_min_separation_m": fin(min(A[A_FLEET_OBS], A[A_FLEET_VEH])),
+            "fleet_min_separation_obstacles_m": fin(A[A_FLEET_OBS]),
+            "fleet_min_separation_vehicles_m": fin(A[A_FLEET_VEH]),
+            "flight_time_s": flight,
+            "arrived": arrived,
+            "fleet_arrived": bool(all(np.isfinite(self.arrived_at[i]) for i in guided)),
+            "path_length_m": path,
+            "detour_ratio": path / straight if straight > 0 else None,
+            "time_separation_lost_s": float(A[A_LOST]),
+            "loss_of_separation": bool(min(d_obs, d_veh) < p.R0),
+            "nmac": bool(d_veh < p.nmac_radius),
+            "initial_separation_lost": self.initial_separation_lost,
+            "side_switches": int(A[A_SWITCHES]),
+            "compute_time_s": float(share * self.decisions[0]),
+            "fleet_compute_time_s": float(self.wall_time),
+            "decisions": int(self.decisions[0]),
+            "fleet_decisions": total_dec,
+            "steps": int(self.k),
+            "vehicles": int(pk.n),
+            "R0_m": float(p.R0),
+        }
+
+    def result(self, hist=None) -> SimResult:
+        """The `SimResult` (metrics precomputed; arrays per step when recorded, else the final state)."""
+        pk = self._pk
+        n = pk.n
+        dt = float(pk.P[P_DT])
+        if hist is not None:
+            pos = np.array(hist["pos"])
+            head = np.array(hist["head"])
+            cmd = np.array(hist["cmd"] + [np.full(n, np.nan)])
+            dobs = np.array(hist["dobs"]).reshape(len(hist["dobs"]), len(pk.polys))
+            dveh = np.array(hist["dveh"])
+            times = np.arange(len(pos)) * dt
+        else:
+            act = self.active
+            pos = np.where(act[:, None], self.pos, np.nan)[None]
+            head = np.where(act, self.heading, np.nan)[None]
+            cmd = np.full((1, n), np.nan)
+            dobs = self.own_dobs.copy()[None]
+            dveh = self.own_dveh.copy()[None]
+            times = np.array([self.k * dt])
+        T = len(times)
+        share = self.wall_time / max(1, int(self.decisions.sum()))
+        res = SimResult(
+            scenario=self.scenario, method=pk.guidance[0], seed=self.seed, dt=dt, steps=self.k, times=times,
+            positions=pos, estimates=np.full((T, n, 2), np.nan) if hist is not None else np.full((1, n, 2), np.nan),
+            estimate_sigma=np.full((T, n), np.nan), headings=head, commands=cmd, distance_obstacles=dobs,
+            distance_vehicles=dveh, records=[], arrived_at=self.arrived_at.copy(),
+            compute_time=self.decisions * share, decisions=self.decisions.copy(),
+            fleet_min_obstacles=float(self.A[A_FLEET_OBS]), fleet_min_vehicles=float(self.A[A_FLEET_VEH]),
+            time_separation_lost=float(self.A[A_LOST]), initial_separation_lost=self.initial_separation_lost,
+            guidance=pk.guidance,
+        )
+        res._metrics = self.metrics()
+        return res
+
+
+def simulate_fleet(scenario, *, seed=0, rng=None, method=None, law_overrides=None, filter=None, sensing="auto",
+                   record=False, progress=None) -> SimResult:
+    """Fly a scenario with the fast fleet stepper and return a `SimResult` with its metrics.
+
+    The drop-in for `uavdaa.sim.simulate` on fleets where every vehicle flies 'dgc' or
+    'straight' (see `fleet_supported`); ``res.metrics()`` has the same keys. With the default
+    ``record=False`` the arrays hold only the final state and there are no decision records;
+    ``record=True`` keeps positions, headings, commands and the ownship's distances at every step
+    (memory grows as steps x vehicles).
+    """
+    return FleetStepper(scenario, seed=seed, rng=rng, method=method, law_overrides=law_overrides, filter=filter,
+                        sensing=sensing).run(record=record, progress=progress)
+
+
+_WARM = [False]
+
+
+def warm_up():
+    """Compile (or load from numba's cache) the fleet kernels, outside any timing."""
+    if _WARM[0]:
+        return
+    d = {"format": "uavdaa-scenario/1", "name": "warm-up",
+         "parameters": {"time_limit": 0.3, "sensor": {"sigma": 10.0}},
+         "obstacles": [{"name": "box", "vertices": [[100, 100], [120, 100], [120, 120], [100, 120]]}],
+         "vehicles": [{"id": "a", "start": [0, 0], "goal": [300, 0], "speed": 14.0},
+                      {"id": "b", "start": [300, 10], "goal": [0, 0], "speed": 14.0},
+                      {"id": "c", "start": [0, 300], "goal": [0, -300], "speed": 14.0, "sees": "obstacles"},
+                      {"id": "d", "start": [10, 300], "goal": [0, -300], "speed": 14.0, "guidance": "straight"}]}
+    for sensing in ("dense", "sparse"):
+        st = FleetStepper(d, sensing=sensing)
+        st.step()
+        st.run()
+    _WARM[0] = True
+
+
+def _batch_chunk(args):
+    items, kw = args
+    out = []
+    for sc, seed in items:
+        out.append(FleetStepper(sc, seed=seed, **kw).run().metrics())
+    return out
+
+
+def simulate_batch(scenarios, *, seeds=0, processes=1, method=None, law_overrides=None, filter=None,
+                   sensing="dense") -> list:
+    """Fly many independent scenarios, each as one compiled run, on ``processes`` processes.
+
+    Returns the metrics dicts (as `SimResult.metrics`) in the order of ``scenarios``. ``seeds``
+    is one seed for every run or one per run. With dense sensing (the default) each run reproduces
+    ``uavdaa.sim.simulate(scenario, seed=seed).metrics()`` (compute times aside). The workers are
+    forked after the kernels are compiled, so they start in milliseconds (POSIX).
+    """
+    from uavdaa.scenario.io import load_scenario
+
+    scs = [load_scenario(s) for s in scenarios]
+    if isinstance(seeds, (int, np.integer)):
+        seeds = [int(seeds)] * len(scs)
+    seeds = list(seeds)
+    if len(seeds) != len(scs):
+        raise ValueError(f"seeds: {len(seeds)} seeds for {len(scs)} scenarios")
+    kw = dict(method=method, law_overrides=law_overrides, filter=filter, sensing=sensing)
+    items = list(zip(scs, seeds))
+    warm_up()
+    processes = max(1, min(int(processes), len(items)))
+    if processes == 1:
+        return _batch_chunk((items, kw))
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    # interleaved chunks balance long and short runs
+    chunks = [(items[c::processes], kw) for c in range(processes)]
+    with ProcessPoolExecutor(max_workers=processes, mp_context=ctx) as ex:
+        parts = list(ex.map(_batch_chunk, chunks))
+    out = [None] * len(items)
+    for c, part in enumerate(parts):
+        for q, m in enumerate(part):
+            out[c + q * processes] = m
+    return out
