@@ -114,3 +114,23 @@ def test_bad_inputs_are_value_errors():
         intruder_ring_campaign("paper", 0)
     with pytest.raises(ValueError, match="campaign name"):
         Campaign(name="a b", runs=intruder_ring_campaign("paper", 1).runs)
+
+
+def test_straight_reference_does_not_depend_on_the_seed():
+    """Why a process may fly a seed-free reference once per scenario (campaign.SEED_FREE_METHODS)."""
+    from uavdaa.experiments.campaign import _seed_free_key, execute_task, repeat_campaign
+
+    c = repeat_campaign("paper", 2, methods=("dgc",), overrides=["parameters.sensor.sigma=100"])
+    t0, t1 = [t for t in c.tasks() if t["method"] == "straight"]
+    assert _seed_free_key(t0) == _seed_free_key(t1) is not None
+    from uavdaa.sim import simulate
+    from uavdaa.scenario.model import scenario_from_dict
+
+    sc = scenario_from_dict(t0["scenario"])
+    a, b = (simulate(sc, method="straight", seed=s).metrics() for s in (t0["seed"], t1["seed"]))
+    drop = TIMING_COLUMNS + ("seed",)
+    assert {k: v for k, v in a.items() if k not in drop} == {k: v for k, v in b.items() if k not in drop}
+    assert execute_task(t1)["min_separation_m"] == a["min_separation_m"]
+    # a fleet whose other vehicles sense: not seed-free
+    f = repeat_campaign("ring:3", 1, methods=("dgc",))
+    assert _seed_free_key([t for t in f.tasks() if t["method"] == "straight"][0]) is None

@@ -223,8 +223,8 @@ def test_pso_rollout_kernel_is_the_arc_step_rollout():
 
 
 def test_pso_zero_offsets_fly_straight_and_cost_the_flight_time():
-    xs, ys, nd = rollout_swarm_fast(np.array([0.0, 0.0]), 0.0, 10.0, np.array([1000.0, 0.0]), offset_knots(np.zeros((1, 4))),
-                                    K=1.0, dt=0.1, capture_radius=5.0, n_max=2000)
+    xs, ys, nd = rollout_swarm_fast(np.array([0.0, 0.0]), 0.0, 10.0, np.array([1000.0, 0.0]),
+                                    offset_knots(np.zeros((1, 4))), K=1.0, dt=0.1, capture_radius=5.0, n_max=2000)
     assert nd[0] == math.ceil(995.0 / 1.0 - 1e-9)
     J, parts = eq24_cost(xs, ys, nd, (1000.0, 0.0), dt=0.1, R0=50.0, lam=100.0)
     assert J[0] == pytest.approx(nd[0] * 0.1) and parts["f"][0] == 0.0

@@ -124,3 +124,32 @@ def test_separation_presets():
     assert scenario_from_dict(d).parameters.R0 == pytest.approx(609.6)
     d = mutate(lambda d: (d["parameters"].pop("R0"), d["parameters"].update(separation="nmac")))
     assert scenario_from_dict(d).parameters.R0 == pytest.approx(152.4)
+
+
+def test_referenced_files_stay_in_the_scenario_folder(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "data"
+    (tmp_path / "sc").mkdir()
+    shutil.copy(data / "geozones/cis_source_sample_ed269.json", tmp_path / "sc" / "zone.json")
+    shutil.copy(data / "geozones/cis_source_sample_ed269.json", tmp_path / "outside.json")
+    d = paper()
+    d["origin_lonlat"] = [6.1432, 46.2044]
+    d["zones_files"] = ["zone.json"]
+    f = tmp_path / "sc" / "s.json"
+    f.write_text(json.dumps(d))
+    sc = load_scenario(f)
+    assert len(sc.obstacles) == 4
+    d["zones_files"] = ["../outside.json"]
+    f.write_text(json.dumps(d))
+    with pytest.raises(ScenarioError, match=r"zones_files\[0\]: '../outside.json' is outside the scenario's folder"):
+        load_scenario(f)
+    d["zones_files"] = [str(tmp_path / "outside.json")]
+    f.write_text(json.dumps(d))
+    with pytest.raises(ScenarioError, match="outside the scenario's folder"):
+        load_scenario(f)
+    d["zones_files"] = ["missing.json"]
+    f.write_text(json.dumps(d))
+    with pytest.raises(ScenarioError, match="no such file"):
+        load_scenario(f)

@@ -76,3 +76,22 @@ def test_kalman_covariance_converges_to_the_riccati_fixed_point():
     Kg = Pp @ H.T @ np.linalg.inv(S)
     Ppost = (np.eye(4) - Kg @ H) @ Pp
     assert np.allclose(kf.P[0, 0], Ppost, rtol=1e-4, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["lowpass", "lowpass-predict", "kalman", "none"])
+def test_missing_measurements_are_predicted_over(kind):
+    from uavdaa.sim import simulate
+
+    r = simulate("crossing", seed=2, filter=kind)
+    base = r.metrics()
+    from uavdaa.scenario import load_scenario
+
+    sc = load_scenario("crossing", overrides=["parameters.sensor.dropout=0.4"])
+    r2 = simulate(sc, seed=2, filter=kind)
+    m = r2.metrics()
+    assert np.all(np.isfinite(r2.commands[:, 0][np.isfinite(r2.positions[:, 0, 0])][:-1]))
+    assert m["arrived"]
+    if kind != "none":
+        # the estimate persists through the gaps
+        assert np.isfinite(r2.estimates[10:200, 1]).all()
+    assert m["min_separation_m"] > 45 and base["min_separation_m"] > 45

@@ -322,6 +322,22 @@ def warm_up(method: str, scenario: dict) -> None:
         pass
 
 
+# methods that ignore what the ownship senses: with them, and no other vehicle sensing ('sees: all'),
+# a flight does not depend on the seed
+SEED_FREE_METHODS = ("straight",)
+_SEED_FREE = {}  # (method, filter, scenario hash) -> metrics of the one flight in this process
+
+
+def _seed_free_key(task):
+    if task["method"] not in SEED_FREE_METHODS or task.get("keep_result"):
+        return None
+    vs = task["scenario"].get("vehicles", [])
+    if any(v.get("sees", "all") == "all" and v.get("guidance") != "scripted" for v in vs[1:]):
+        return None
+    text = json.dumps(task["scenario"], sort_keys=True, allow_nan=True)
+    return (task["method"], task.get("filter"), hashlib.sha256(text.encode()).hexdigest())
+
+
 def execute_task(task: dict) -> dict:
     """Fly one task and return its row; a run whose guidance raises becomes a row with status 'failed'.
 
@@ -343,8 +359,16 @@ def execute_task(task: dict) -> dict:
         row.setdefault("sigma", p.sensor.sigma)
         row.setdefault("n_vehicles", len(sc.vehicles))
         row.setdefault("nmac_radius_m", p.nmac_radius)
-        result = simulate(sc, method=task["method"], seed=task["seed"], filter=task.get("filter"))
-        m = result.metrics()
+        key = _seed_free_key(task)
+        if key is not None and key in _SEED_FREE:
+            m = dict(_SEED_FREE[key])  # the same flight: the straight ownship ignores the noise
+        else:
+            result = simulate(sc, method=task["method"], seed=task["seed"], filter=task.get("filter"))
+            m = result.metrics()
+            if key is not None:
+                if len(_SEED_FREE) > 1000:
+                    _SEED_FREE.clear()
+                _SEED_FREE[key] = dict(m)
         for k in ("method", "seed"):
             m.pop(k, None)
         row.update(m)

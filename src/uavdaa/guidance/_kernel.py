@@ -128,9 +128,9 @@ def intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l):
     Inside Rp every closing heading is blocked.
     """
     R = math.hypot(rx, ry)
-    if V <= 0.0:
+    if not (V > 0.0):
         return 0
-    if R <= Rp:
+    if not (R > Rp):
         if R == 0.0:
             out_s[0] = -math.pi
             out_l[0] = TWO_PI
@@ -246,6 +246,8 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         wry = viy - V * math.sin(phi)
         rho = miss_distance_scalar(rx, ry, wrx, wry)
         s = int_s[i]
+        if not (s >= 0.0 and s < np.inf):
+            s = 0.0  # an unknown uncertainty: the position estimate alone, Rp = R0
         P = _pc_isotropic_scalar(rho, s, R0)
         Rp = R0 + 3.0 * s * P
         o_P[i] = P

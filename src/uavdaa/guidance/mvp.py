@@ -91,8 +91,9 @@ def detect_conflict(rel_position, rel_velocity, R0, lookahead):
 
     Examples
     --------
-    >>> detect_conflict((1000.0, 10.0), (-28.0, 0.0), 50.0, 30.0)
-    (False, 35.714285714285715, 10.0)
+    >>> c, t_cpa, d_cpa = detect_conflict((1000.0, 10.0), (-28.0, 0.0), 50.0, 30.0)
+    >>> c, round(t_cpa, 3), round(d_cpa, 6)
+    (False, 35.714, 10.0)
     >>> detect_conflict((500.0, 10.0), (-28.0, 0.0), 50.0, 30.0)[0]
     True
     """
@@ -116,11 +117,11 @@ def mvp_velocity_change(rel_position, rel_velocity, t_cpa, R0, resolution_margin
 
     Examples
     --------
-    A 90-degree crossing that would miss by 20 m ahead of the ownship: the ownship is pushed
-    away from the intruder's CPA position, towards the far side.
+    A 90-degree crossing in which the intruder would be 10 m east and 10 m north of the ownship
+    at CPA: dv_mvp points at that position, so the ownship (taking -dv_mvp) is pushed away from it.
 
-    >>> dv = mvp_velocity_change((300.0, -280.0), (-14.0, 14.0), 20.714285714285715, 50.0)
-    >>> bool(dv[0] < 0 and dv[1] < 0)
+    >>> dv = mvp_velocity_change((300.0, -280.0), (-14.0, 14.0), 8120.0 / 392.0, 50.0)
+    >>> bool(dv[0] > 0 and dv[1] > 0)
     True
     """
     dx, dy = float(rel_position[0]), float(rel_position[1])

@@ -342,7 +342,8 @@ def eq24_cost(xs, ys, n_done, goal, *, dt, R0, lam, traffic=None, polygons=EMPTY
     else:
         g_in = np.zeros((n, 0))
     if len(polygons):
-        g_obs = _polygon_penalty(xs, ys, n_done.astype(np.int64), polygons.x, polygons.y, polygons.offsets, float(R0), float(dt))
+        g_obs = _polygon_penalty(xs, ys, n_done.astype(np.int64), polygons.x, polygons.y, polygons.offsets,
+                                 float(R0), float(dt))
     else:
         g_obs = np.zeros((n, 0))
     J = t_f + lam * f + lam * (g_in.sum(axis=1) + g_obs.sum(axis=1))

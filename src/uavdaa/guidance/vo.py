@@ -7,8 +7,9 @@ bearing:
 * Intruder i (perceived position p_i and velocity v_i): the truncated velocity obstacle of
   van den Berg et al. (RVO/ORCA practice; the cone of Fiorini & Shiller truncated at a time
   horizon tau). Heading theta is blocked when the relative track r - (V u(theta) - v_i) t comes within
-  R0 for some t in (0, tau]. Already inside R0, only the closing headings are blocked (the track
-  must get closer than it is now), so the set never fills the circle by being inside alone.
+  R0 for some t in (0, tau] and closer than it is now. Outside R0 the second condition follows from
+  the first; inside R0 it blocks only the closing headings, so being inside alone never fills the
+  circle.
 * Polygon j: its collision cone, the angular extent of the polygon buffered by R0
   (eqs. 7-8; the compiled `uavdaa.guidance._kernel.polygon_band`, the same cone DGC sees), for
   polygons within V tau + R0 (reachable within the horizon) and not beyond the waypoint.
@@ -83,13 +84,14 @@ def intruder_miss_distance(headings, speed, rel_position, velocity, time_horizon
     d_min : (H, N) ndarray
         Smallest distance (m) over t in [0, tau].
     closing : (H, N) ndarray of bool
-        Whether that minimum lies ahead (t* > 0): the heading closes on the intruder.
+        Whether the track gets closer than it is now (by more than 1e-9 m): the heading closes on
+        the intruder.
 
     Examples
     --------
-    >>> d, c = intruder_miss_distance([0.0, np.pi / 2], 10.0, [[100.0, 0.0]], [[0.0, 0.0]], 30.0)
+    >>> d, c = intruder_miss_distance([0.0, np.pi / 2, np.pi], 10.0, [[100.0, 0.0]], [[0.0, 0.0]], 30.0)
     >>> d.round(6).tolist(), c.tolist()
-    ([[0.0], [100.0]], [[True], [False]])
+    ([[0.0], [100.0], [100.0]], [[True], [False], [False]])
     """
     th = np.asarray(headings, dtype=float).reshape(-1)
     r = np.asarray(rel_position, dtype=float).reshape(-1, 2)
@@ -102,7 +104,8 @@ def intruder_miss_distance(headings, speed, rel_position, velocity, time_horizon
         t = np.where(w2 > 0.0, (r[None, :, 0] * wx + r[None, :, 1] * wy) / w2, 0.0)
     t = np.clip(t, 0.0, time_horizon)
     d = np.hypot(r[None, :, 0] - wx * t, r[None, :, 1] - wy * t)
-    return d, t > 0.0
+    # closing by a margin, so that rounding does not block the tangential headings
+    return d, d < np.hypot(r[:, 0], r[:, 1])[None, :] - 1e-9
 
 
 def in_arc(headings, start, length):

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from uavdaa.risk._general import disc_probability
-from uavdaa.risk._marcum import complementary_marcum_q1
+from uavdaa.risk._marcum import isotropic_batch, isotropic_p
 
 __all__ = [
     "collision_probability",
@@ -90,31 +90,8 @@ def collision_probability_isotropic(miss_distance, sigma_x, sigma_y, radius) -> 
         _check_nonnegative(name, arr)
     rho, sx, sy, R = np.broadcast_arrays(rho, sx, sy, R)
     shape = rho.shape
-    rho, sx, sy, R = (np.ravel(x) for x in (rho, sx, sy, R))
-    s = np.sqrt(sx * sy)
-    out = np.full(rho.shape, np.nan)
-    nan = np.isnan(rho) | np.isnan(s) | np.isnan(R)
-    done = nan.copy()
-    m = ~done & np.isinf(R)
-    out[m] = np.where(np.isinf(rho[m]) & np.isinf(R[m]), np.nan, 1.0)
-    done |= m
-    m = ~done & (R == 0.0)
-    out[m] = 0.0
-    done |= m
-    m = ~done & np.isinf(rho)
-    out[m] = 0.0
-    done |= m
-    m = ~done & (s == 0.0)
-    out[m] = np.where(rho[m] < R[m], 1.0, np.where(rho[m] == R[m], 0.5, 0.0))
-    done |= m
-    m = ~done & np.isinf(s)
-    out[m] = 0.0
-    done |= m
-    m = ~done
-    if m.any():
-        sm = s[m]
-        out[m] = complementary_marcum_q1(rho[m] / sm, R[m] / sm, (rho[m] - R[m]) / sm)
-    return out.reshape(shape)
+    rho, sx, sy, R = (np.ascontiguousarray(x).ravel() for x in (rho, sx, sy, R))
+    return isotropic_batch(rho, sx, sy, R).reshape(shape)
 
 
 def collision_probability(mean, cov, radius) -> np.ndarray:

@@ -95,18 +95,63 @@ def scenario_source_dict(spec) -> tuple[dict, str]:
     return read_scenario_file(text), text
 
 
+REFERENCE_KEYS = ("zones_files", "traffic_files")
+
+
+def _referenced_files(d: dict, base: Path, label: str):
+    """Pop ``zones_files`` / ``traffic_files`` from a scenario dict and resolve them against ``base``.
+
+    A referenced path may not leave the scenario's folder (no ``..`` out of it, no absolute path
+    elsewhere): a scenario file cannot make the tool read arbitrary files. Paths given on the
+    command line (``--zones``, ``--traffic``) have no such limit.
+    """
+    out = {}
+    root = base.resolve()
+    for key in REFERENCE_KEYS:
+        if key not in d:
+            continue
+        items = d.pop(key)
+        if not isinstance(items, list) or not all(isinstance(x, str) and x for x in items):
+            raise ScenarioError(f"{label}: {key}: expected a list of file paths")
+        paths = []
+        for i, rel in enumerate(items):
+            p = (root / rel).resolve()
+            if not p.is_relative_to(root):
+                raise ScenarioError(f"{label}: {key}[{i}]: {rel!r} is outside the scenario's folder {root}")
+            if not p.is_file():
+                raise ScenarioError(f"{label}: {key}[{i}]: no such file {rel!r}")
+            paths.append(p)
+        out[key] = paths
+    return out
+
+
 def load_scenario(spec, *, overrides=()) -> Scenario:
     """A validated `Scenario` from a built-in name (see ``uavdaa scenarios``), a file or a dict.
 
     ``overrides`` are ``key.path=value`` strings applied before validation
-    (``parameters.sensor.sigma=20``, ``vehicles.1.speed=20``).
+    (``parameters.sensor.sigma=20``, ``vehicles.1.speed=20``). A scenario may name zone and traffic
+    files to add (``zones_files``, ``traffic_files``), relative to its own folder (to the working
+    folder for a dict), never outside it.
     """
     if isinstance(spec, Scenario) and not overrides:
         return spec
     d, label = scenario_source_dict(spec)
     if overrides:
         d = apply_overrides(d, overrides)
-    return scenario_from_dict(d, where=label if not isinstance(spec, (dict, Scenario)) else "")
+    where = label if not isinstance(spec, (dict, Scenario)) else ""
+    base = Path.cwd()
+    if not isinstance(spec, (dict, Scenario)) and builtin_dict(str(spec)) is None:
+        base = Path(spec).parent
+    refs = _referenced_files(d, base, where or "scenario") if isinstance(d, dict) else {}
+    sc = scenario_from_dict(d, where=where)
+    if refs:
+        from uavdaa.scenario.combine import add_traffic, add_zones
+
+        for p in refs.get("zones_files", []):
+            sc = add_zones(sc, p)
+        for p in refs.get("traffic_files", []):
+            sc = add_traffic(sc, p)
+    return sc
 
 
 def write_scenario(scenario, path) -> None:

@@ -33,6 +33,7 @@ class SensorParams:
     filter: str = "lowpass"
     tau: float | None = None
     accel_sigma: float = 0.5
+    dropout: float = 0.0
 
     def time_constant(self, dt: float) -> float:
         """Low-pass time constant (s): given, or eq. (25) tau = max(0.01, 0.002 sigma) / dt."""
@@ -141,18 +142,32 @@ def _check_keys(d, path, allowed, required=()):
             _fail(f"{path}.{k}" if path else k, "missing")
 
 
-def _number(v, path, *, positive=False, nonneg=False, allow_none=False, integer=False):
+def _number(v, path, *, positive=False, nonneg=False, allow_none=False, maximum=1e9, minimum_positive=0.0):
     if v is None and allow_none:
         return None
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         _fail(path, f"expected a number, got {v!r}")
-    x = float(v)
+    try:
+        x = float(v)
+    except OverflowError:
+        _fail(path, f"number too large: {v!r}")
     if not math.isfinite(x):
         _fail(path, f"must be finite, got {v!r}")
     if positive and not x > 0:
         _fail(path, f"must be positive, got {v!r}")
     if nonneg and not x >= 0:
         _fail(path, f"must be non-negative, got {v!r}")
+    if abs(x) > maximum:
+        _fail(path, f"{v!r} is out of range (at most {maximum:g} in magnitude)")
+    if positive and x < minimum_positive:
+        _fail(path, f"{v!r} is too small (at least {minimum_positive:g})")
+    return x
+
+
+def _probability(v, path):
+    x = _number(v, path, nonneg=True)
+    if x >= 1.0:
+        _fail(path, f"must be a probability below 1, got {v!r}")
     return x
 
 
@@ -169,7 +184,7 @@ def _string(v, path, choices=None, allow_none=False):
 def _point(v, path):
     if not isinstance(v, (list, tuple)) or len(v) != 2:
         _fail(path, f"expected [x, y], got {v!r}")
-    return np.array([_number(v[0], f"{path}[0]"), _number(v[1], f"{path}[1]")])
+    return np.array([_number(v[0], f"{path}[0]", maximum=1e7), _number(v[1], f"{path}[1]", maximum=1e7)])
 
 
 def _points(v, path, min_len=1):
@@ -181,14 +196,15 @@ def _points(v, path, min_len=1):
 
 
 def _sensor(d, path):
-    allowed = ("sigma", "velocity_sigma", "filter", "tau", "accel_sigma")
+    allowed = ("sigma", "velocity_sigma", "filter", "tau", "accel_sigma", "dropout")
     _check_keys(d, path, allowed)
     return SensorParams(
-        sigma=_number(d.get("sigma", 50.0), f"{path}.sigma", nonneg=True),
-        velocity_sigma=_number(d.get("velocity_sigma", 0.0), f"{path}.velocity_sigma", nonneg=True),
+        sigma=_number(d.get("sigma", 50.0), f"{path}.sigma", nonneg=True, maximum=1e6),
+        velocity_sigma=_number(d.get("velocity_sigma", 0.0), f"{path}.velocity_sigma", nonneg=True, maximum=1e4),
         filter=_string(d.get("filter", "lowpass"), f"{path}.filter", FILTERS),
         tau=_number(d.get("tau"), f"{path}.tau", positive=True, allow_none=True),
         accel_sigma=_number(d.get("accel_sigma", 0.5), f"{path}.accel_sigma", nonneg=True),
+        dropout=_probability(d.get("dropout", 0.0), f"{path}.dropout"),
     )
 
 
@@ -199,18 +215,18 @@ def _parameters(d, path="parameters"):
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
-    R0 = _number(R0, f"{path}.R0", positive=True) if R0 is not None else (SEPARATION_PRESETS[sep] if sep else 50.0)
+    R0 = _number(R0, f"{path}.R0", positive=True, maximum=1e6) if R0 is not None else (SEPARATION_PRESETS[sep] if sep else 50.0)
     p = Parameters(
         R0=R0,
         separation=sep,
         nmac_radius=_number(d.get("nmac_radius", 500 * FT), f"{path}.nmac_radius", positive=True),
-        dt=_number(d.get("dt", 0.1), f"{path}.dt", positive=True),
-        K=_number(d.get("K", 1.0), f"{path}.K", positive=True),
+        dt=_number(d.get("dt", 0.1), f"{path}.dt", positive=True, maximum=1e4, minimum_positive=1e-6),
+        K=_number(d.get("K", 1.0), f"{path}.K", positive=True, maximum=1e3),
         recognition_range_intruder=_number(d.get("recognition_range_intruder", 250.0), f"{path}.recognition_range_intruder", positive=True),
         recognition_range_obstacle_factor=_number(d.get("recognition_range_obstacle_factor", 3.0), f"{path}.recognition_range_obstacle_factor", positive=True),
         capture_radius=_number(d.get("capture_radius", 5.0), f"{path}.capture_radius", positive=True),
-        time_limit=_number(d.get("time_limit", 400.0), f"{path}.time_limit", positive=True),
-        turn_rate_limit=_number(d.get("turn_rate_limit"), f"{path}.turn_rate_limit", positive=True, allow_none=True),
+        time_limit=_number(d.get("time_limit", 400.0), f"{path}.time_limit", positive=True, maximum=1e7),
+        turn_rate_limit=_number(d.get("turn_rate_limit"), f"{path}.turn_rate_limit", positive=True, allow_none=True, maximum=1e3),
         side_rule=_string(d.get("side_rule", "waypoint"), f"{path}.side_rule", ("waypoint", "heading")),
         altitude=_number(d.get("altitude"), f"{path}.altitude", allow_none=True),
         sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
@@ -290,7 +306,7 @@ def _vehicle(d, path):
         goal = traj.xy[-1] if "goal" not in d else _point(d["goal"], f"{path}.goal")
         seg = np.hypot(*np.diff(traj.xy, axis=0).T)
         dflt = float(seg.sum() / (traj.t[-1] - traj.t[0]))
-        speed = _number(d.get("speed", dflt), f"{path}.speed", nonneg=True)
+        speed = _number(d.get("speed", dflt), f"{path}.speed", nonneg=True, maximum=1e4)
     else:
         if "trajectory" in d:
             _fail(f"{path}.trajectory", f"only a 'scripted' vehicle has a trajectory (guidance is '{guidance}')")
@@ -299,7 +315,7 @@ def _vehicle(d, path):
                 _fail(f"{path}.{k}", "missing")
         start = _point(d["start"], f"{path}.start")
         goal = _point(d["goal"], f"{path}.goal")
-        speed = _number(d["speed"], f"{path}.speed", positive=True)
+        speed = _number(d["speed"], f"{path}.speed", positive=True, maximum=1e4, minimum_positive=1e-3)
     hd = _number(d.get("heading_deg"), f"{path}.heading_deg", allow_none=True)
     return Vehicle(
         id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
@@ -374,7 +390,7 @@ def scenario_to_dict(s: Scenario) -> dict:
     """Serialise a `Scenario` back into the file format."""
     p = s.parameters
     sensor = dict(sigma=p.sensor.sigma, velocity_sigma=p.sensor.velocity_sigma, filter=p.sensor.filter,
-                  tau=p.sensor.tau, accel_sigma=p.sensor.accel_sigma)
+                  tau=p.sensor.tau, accel_sigma=p.sensor.accel_sigma, dropout=p.sensor.dropout)
     params = dict(R0=p.R0, separation=p.separation, nmac_radius=p.nmac_radius, dt=p.dt, K=p.K,
                   recognition_range_intruder=p.recognition_range_intruder,
                   recognition_range_obstacle_factor=p.recognition_range_obstacle_factor,

@@ -899,3 +899,46 @@ def simulate_batch(scenarios, *, seeds=0, processes=1, method=None, law_override
         for q, m in enumerate(part):
             out[c + q * processes] = m
     return out
+
+
+# ----------------------------------------------------------------------------- numba cache guard
+# numba's on-disk cache of a function is keyed by its own file only: a cached `_step` keeps the
+# code of the kernels it calls (the DGC kernel, polygon and arc geometry, Pc, the grid) as they were
+# when it was compiled. Stamp those sources next to the cache and drop our entries when they change.
+_CACHED = (_metrics_at, _sense_dense, _sense_sparse, _decide_all, _step, _run)
+
+
+def _dependency_stamp() -> str:
+    import hashlib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    files = [f for sub in ("geometry", "guidance", "risk") for f in sorted((root / sub).glob("*.py"))]
+    files.append(root / "sim" / "spatial.py")
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def _guard_cache():
+    import os
+
+    try:
+        stamp = _dependency_stamp()
+        path = os.path.join(_step._cache.cache_path, "fleet.dependencies")
+        old = None
+        if os.path.exists(path):
+            with open(path) as f:
+                old = f.read().strip()
+        if old != stamp:
+            for d in _CACHED:
+                d._cache.flush()
+            with open(path, "w") as f:
+                f.write(stamp + "\n")
+    except Exception:  # noqa: BLE001 - a cache we cannot stamp is only a cache
+        pass
+
+
+_guard_cache()

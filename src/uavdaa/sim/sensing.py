@@ -8,11 +8,13 @@ from __future__ import annotations
 import numpy as np
 
 
-def measure(rng: np.random.Generator, positions, velocities, shape, sigma, velocity_sigma, extra_sigma=None):
+def measure(rng: np.random.Generator, positions, velocities, shape, sigma, velocity_sigma, extra_sigma=None,
+            dropout=0.0):
     """Measurements of every target by every observer: (n_obs, n_tgt, 2) positions and velocities.
 
     ``extra_sigma`` (n_tgt, 2), where given, is each target's own per-axis position uncertainty
-    (a recorded track's standard deviation), added in quadrature to the sensor's.
+    (a recorded track's standard deviation), added in quadrature to the sensor's. With probability
+    ``dropout`` a measurement is missing (NaN) for that step; the filters then predict.
     """
     n_obs, n_tgt = shape
     zp = rng.standard_normal((n_obs, n_tgt, 2))
@@ -22,6 +24,10 @@ def measure(rng: np.random.Generator, positions, velocities, shape, sigma, veloc
         sig = np.sqrt(sig**2 + extra_sigma**2)
     pos = positions[None, :, :] + zp * sig[None, :, :]
     vel = velocities[None, :, :] + zv * float(velocity_sigma)
+    if dropout > 0.0:
+        lost = rng.random((n_obs, n_tgt)) < dropout
+        pos[lost] = np.nan
+        vel[lost] = np.nan
     return pos, vel, sig
 
 
@@ -45,10 +51,14 @@ class LowPassFilter:
             self.pos = zp.copy()
             self.vel = zv.copy()
         else:
+            fresh = ~np.isnan(self.pos[..., :1])  # an estimate that never had a measurement starts anew
             if self.predict:
-                self.pos = self.pos + self.vel * self.dt
-            self.pos += self.alpha * (zp - self.pos)
-            self.vel = zv.copy() if velocity_sigma == 0 else self.vel + self.alpha * (zv - self.vel)
+                self.pos = np.where(np.isnan(self.vel), self.pos, self.pos + self.vel * self.dt)
+            got = ~np.isnan(zp[..., :1])
+            blended = self.pos + self.alpha * (zp - self.pos)
+            self.pos = np.where(got & fresh, blended, np.where(got, zp, self.pos))
+            newv = zv if velocity_sigma == 0 else self.vel + self.alpha * (zv - self.vel)
+            self.vel = np.where(got & (fresh | (velocity_sigma == 0)), newv, np.where(got, zv, self.vel))
         # The paper feeds the raw sensor standard deviation to eq. (3).
         cov = np.zeros(zp.shape[:2] + (2, 2))
         cov[..., 0, 0] = sig[None, :, 0] ** 2
@@ -107,12 +117,18 @@ class KalmanFilter:
         else:
             x = np.einsum("ij,otj->oti", self.F, self.x)
             P = np.einsum("ij,otjk,lk->otil", self.F, self.P, self.F) + self.Q
+            got = ~np.isnan(z[..., 0])
+            fresh = ~np.isnan(x[..., 0])
+            zz = np.where(got[..., None], z, x)  # a missing measurement: predict only
             S = P + Rm
             Kg = np.linalg.solve(S.transpose(0, 1, 3, 2), P.transpose(0, 1, 3, 2)).transpose(0, 1, 3, 2)
-            self.x = x + np.einsum("otij,otj->oti", Kg, z - x)
+            xn = x + np.einsum("otij,otj->oti", Kg, zz - x)
             I_K = np.eye(4) - Kg
             # Joseph form keeps P symmetric positive definite
-            self.P = np.einsum("otij,otjk,otlk->otil", I_K, P, I_K) + np.einsum("otij,otjk,otlk->otil", Kg, Rm, Kg)
+            Pn = np.einsum("otij,otjk,otlk->otil", I_K, P, I_K) + np.einsum("otij,otjk,otlk->otil", Kg, Rm, Kg)
+            upd = (got & fresh)[..., None]
+            self.x = np.where(upd, xn, np.where(got[..., None], z, x))
+            self.P = np.where(upd[..., None], Pn, np.where(got[..., None, None], Rm, P))
         return self.x[..., :2], self.x[..., 2:], self.P[..., :2, :2]
 
 

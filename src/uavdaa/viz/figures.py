@@ -92,6 +92,20 @@ def plot_run(result, path=None, *, title=None, straight=True):
         ax.set_title("(c) Distance to obstacles and intruders")
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=130)
-        plt.close(fig)
+        save_figure(fig, path)
     return fig
+
+
+def save_figure(fig, path, *, dpi=130):
+    """Write a figure atomically (temporary file and rename), format from the extension."""
+    import io
+    from pathlib import Path
+
+    from uavdaa.experiments.store import atomic_write_bytes
+
+    plt = _plt()
+    buf = io.BytesIO()
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    fig.savefig(buf, format=fmt, dpi=dpi)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
