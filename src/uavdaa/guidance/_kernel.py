@@ -313,6 +313,48 @@ def _escape_heading(px, py, o, N, poly_x, poly_y, poly_off, int_pos):
     return math.atan2(py - qy, px - qx)
 
 
+@numba.njit(cache=True)
+def _pack(info, m_s, m_l, o_rec, o_P, o_Rp):
+    nm = m_s.shape[0]
+    M = o_rec.shape[0]
+    N = o_P.shape[0]
+    out = np.empty(8 + 3 + 2 * nm + M + 2 * N)
+    out[:8] = info
+    out[8] = nm
+    out[9] = M
+    out[10] = N
+    k = 11
+    out[k:k + nm] = m_s
+    k += nm
+    out[k:k + nm] = m_l
+    k += nm
+    for i in range(M):
+        out[k + i] = 1.0 if o_rec[i] else 0.0
+    k += M
+    out[k:k + N] = o_P
+    k += N
+    out[k:k + N] = o_Rp
+    return out
+
+
+@numba.njit(cache=True)
+def packed_recognised(packed, o):
+    """Whether object o was recognised, read from a packed decision (for compiled callers)."""
+    return packed[11 + 2 * int(packed[8]) + o] > 0.5
+
+
+def unpack(packed):
+    """(info, arc starts, arc lengths, recognised, P, Rp) as views of a packed decision."""
+    nm, M, N = int(packed[8]), int(packed[9]), int(packed[10])
+    k = 11
+    m_s = packed[k:k + nm]
+    m_l = packed[k + nm:k + 2 * nm]
+    k += 2 * nm
+    rec = packed[k:k + M] > 0.5
+    k += M
+    return packed[:8], m_s, m_l, rec, packed[k:k + N], packed[k + N:k + 2 * N]
+
+
 # layout of the configuration vector of dgc_decide
 CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH = range(10)
 CFG_SIZE = 10
@@ -349,9 +391,11 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     (r_max 0 for no limit; side rule 0 for eq. 12, 1 for eq. 13). ``prev_side`` and ``prev_owner`` are
     the side committed to at the previous decision and the object that defined its edge (-1: none).
 
-    Returns ``(u, status, side, owner, theorems, info, arcs_s, arcs_l, arcs_lo, arcs_hi,
-    o_rec, o_P, o_Rp)``. ``info`` holds [theta_way, edge_R, edge_L, target, psi_d, R_d, V_d, gap].
-    ``theorems`` has bit 1 for Theorem 1, bit 2 for Theorem 2, bit 4 for Theorem 3.
+    Returns ``(u, status, side, owner, theorems, packed)``; `unpack` splits ``packed`` into
+    ``info`` [theta_way, edge_R, edge_L, target, psi_d, R_d, V_d, gap], the merged arcs (starts,
+    lengths), the recognised flags of all objects, and P and Rp per intruder (one array crosses
+    into Python instead of six). ``theorems`` has bit 1 for Theorem 1, bit 2 for Theorem 2, bit 4
+    for Theorem 3.
     """
     px = state[0]
     py = state[1]
@@ -393,7 +437,7 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
             u = min(max(u, -r_max), r_max)
         info[3] = theta_way
         info[4] = psi
-        return (u, CLEAR, NO_SIDE, -1, 0, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
+        return u, CLEAR, NO_SIDE, -1, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
     if m_l[comp] >= TWO_PI:
         # no safe heading: escape from the object with the least clearance
         best = -1
@@ -411,7 +455,7 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
         info[3] = target
         info[4] = psi
         status = INSIDE if o_inside[best] else ESCAPE
-        return (u, status, NO_SIDE, best, 0, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
+        return u, status, NO_SIDE, best, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
     edge_R = m_s[comp]
     edge_L = wrap_scalar(m_s[comp] + m_l[comp])
     info[1] = edge_R
@@ -473,4 +517,4 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     info[5] = R_d
     info[6] = V_d
     info[7] = gap
-    return (u, RESOLVING, side, owner, th, info, m_s, m_l, m_lo, m_hi, o_rec, o_P, o_Rp)
+    return u, RESOLVING, side, owner, th, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)

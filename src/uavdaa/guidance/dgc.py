@@ -10,7 +10,7 @@ import numpy as np
 from uavdaa.geometry.arcs import _to_public
 from uavdaa.guidance._kernel import (
     CFG_CAPTURE, CFG_DT, CFG_HYST, CFG_K, CFG_MARGIN, CFG_R0, CFG_RC, CFG_REACH, CFG_RMAX, CFG_SIDE_RULE, CFG_SIZE,
-    CLEAR, ESCAPE, INSIDE, RESOLVING, dgc_decide,
+    CLEAR, ESCAPE, INSIDE, RESOLVING, dgc_decide, unpack,
 )
 from uavdaa.guidance.base import Command, OwnState, Perception, check_params
 
@@ -52,25 +52,49 @@ class DGCRecord:
     the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
     """
 
-    __slots__ = ("time", "heading_rate", "status", "side", "theta_way", "edge_right", "edge_left", "target",
-                 "psi_d", "R_d", "V_d", "defining_object", "_theorem_bits", "probability",
-                 "protected_radius", "recognised", "intruder_ids", "_arc_start", "_arc_length")
+    __slots__ = ("time", "heading_rate", "status", "side", "defining_object", "_theorem_bits", "intruder_ids",
+                 "_packed")
 
-    def __init__(self, time, heading_rate, status, side, info, defining_object, theorem_bits,
-                 probability, protected_radius, recognised, intruder_ids, arc_start, arc_length):
+    def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids):
         self.time = time
         self.heading_rate = heading_rate
         self.status = status
         self.side = side
-        (self.theta_way, self.edge_right, self.edge_left, self.target, self.psi_d, self.R_d, self.V_d, _) = info
         self.defining_object = defining_object
         self._theorem_bits = theorem_bits
-        self.probability = probability
-        self.protected_radius = protected_radius
-        self.recognised = recognised
         self.intruder_ids = intruder_ids
-        self._arc_start = arc_start
-        self._arc_length = arc_length
+        self._packed = packed
+
+    theta_way = property(lambda self: float(self._packed[0]), doc="Bearing of the waypoint (rad).")
+    edge_right = property(lambda self: float(self._packed[1]), doc="Right (clockwise) edge of the component (rad).")
+    edge_left = property(lambda self: float(self._packed[2]), doc="Left (counter-clockwise) edge (rad).")
+    target = property(lambda self: float(self._packed[3]), doc="Heading aimed at (rad).")
+    psi_d = property(lambda self: float(self._packed[4]), doc="Desired heading change W(target - phi) (rad).")
+    R_d = property(lambda self: float(self._packed[5]), doc="Range of the defining object (m), eq. (14).")
+    V_d = property(lambda self: float(self._packed[6]), doc="Relative speed of the defining object (m/s), eq. (14).")
+
+    @property
+    def _arc_start(self):
+        return unpack(self._packed)[1]
+
+    @property
+    def _arc_length(self):
+        return unpack(self._packed)[2]
+
+    @property
+    def recognised(self):
+        """Recognition flags of every object: the intruders, then the polygons."""
+        return unpack(self._packed)[3]
+
+    @property
+    def probability(self):
+        """P (eq. 3) of each perceived intruder (0 where not recognised)."""
+        return unpack(self._packed)[4]
+
+    @property
+    def protected_radius(self):
+        """Rp (eq. 6) of each perceived intruder (0 where not recognised)."""
+        return unpack(self._packed)[5]
 
     @property
     def theorems(self) -> tuple:
@@ -224,7 +248,7 @@ class DGC:
                     prev_owner = n + key[1]
                 elif key[1] in world.intruder_ids:
                     prev_owner = world.intruder_ids.index(key[1])
-        (u, status, side, owner, th, info, m_s, m_l, _, _, rec, P, Rp) = dgc_decide(
+        u, status, side, owner, th, packed = dgc_decide(
             self._state, poly.x, poly.y, poly.offsets, poly.recognition_range,
             world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
         )
@@ -237,6 +261,6 @@ class DGC:
         else:
             defining = poly.names[owner - n]
             key = ("polygon", owner - n)
-        record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], info, defining, th, P, Rp, rec,
-                           world.intruder_ids, m_s, m_l)
+        record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
+                           world.intruder_ids)
         return Command(u, record, (side, key) if status == RESOLVING else None)

@@ -162,7 +162,6 @@ def collision_probability(mean, cov, radius) -> np.ndarray:
     Rf = np.broadcast_to(R, shape).ravel()
 
     finite_cov = np.isfinite(cxx) & np.isfinite(cxy) & np.isfinite(cyx) & np.isfinite(cyy)
-    valid = finite_cov & ~(np.isnan(mx) | np.isnan(my) | np.isnan(Rf))
     scale = np.abs(cxx) + np.abs(cyy) + np.abs(cxy) + np.abs(cyx)
     asym = np.abs(cxy - cyx) > 1e-9 * scale
     if np.any(asym & finite_cov):
@@ -176,11 +175,8 @@ def collision_probability(mean, cov, radius) -> np.ndarray:
     if np.any(indefinite & finite_cov):
         raise ValueError("cov must be positive semi-definite (it has a negative eigenvalue)")
 
-    out = np.full(mx.shape, np.nan)
-    idx = np.nonzero(valid)[0]
-    if idx.size:
-        out[idx] = disc_probability(mx[idx], my[idx], cxx[idx], c_off[idx], cyy[idx], Rf[idx])
-    return out.reshape(shape)
+    # NaN anywhere, or inf in cov, gives NaN inside the kernel.
+    return disc_probability(mx, my, cxx, c_off, cyy, Rf).reshape(shape)
 
 
 def miss_distance(relative_position, relative_velocity) -> np.ndarray:
@@ -261,83 +257,7 @@ def protected_radius(R0, sigma_x, sigma_y, probability) -> np.ndarray:
 def _pc_isotropic_scalar(rho, s, R):
     """Eq. (3) for scalar floats, callable from ``numba.njit`` code (``s`` = sqrt(sx sy)).
 
-    Same contract and branches as :func:`collision_probability_isotropic` for valid input (no
-    argument checks): ``1 - Q_1(rho/s, R/s)`` as a Poisson/Bessel mixture.  With ``a = rho/s``,
-    ``b = R/s``, ``x = a b`` and ``zeta = min(a,b)/max(a,b)`` the mixture is summed as
-    ``exp(-(a-b)^2/2) sum zeta^k Ie_k(x)`` with ``Ie_k`` from Miller's backward recurrence
-    (rescaled against overflow, normalised by ``Ie_0 + 2 sum Ie_k = 1``); for ``a < b < 0.1``
-    the double Poisson series is used instead.  Relative error ~1e-13 where ``P > 1e-300``;
-    cost grows like ``x + 9 sqrt(x)`` iterations.
+    The same kernel as :func:`collision_probability_isotropic` (``uavdaa.risk._marcum``), for valid
+    input (no argument checks); relative error ~2e-13 where ``P >= 1e-300``, bounded cost.
     """
-    if rho != rho or s != s or R != R:
-        return math.nan
-    if R == 0.0:
-        return 0.0
-    if math.isinf(R):
-        return 1.0
-    if math.isinf(rho):
-        return 0.0
-    if s == 0.0:
-        if rho < R:
-            return 1.0
-        if rho == R:
-            return 0.5
-        return 0.0
-    a = rho / s
-    b = R / s
-    d = (rho - R) / s
-    delta2 = 0.5 * d * d
-    if d > 0.0 and delta2 > 760.0:
-        return 0.0
-    if d <= 0.0 and delta2 > 40.0:
-        return 1.0
-    if a == 0.0:
-        return -math.expm1(-0.5 * b * b)
-    if a < b and b < 0.1:
-        lam = 0.5 * a * a
-        y = 0.5 * b * b
-        ly = lam * y
-        e_next = 0.0
-        e_vals = np.zeros(7)
-        for j in range(18, -1, -1):
-            e_next = y / (j + 1) * (1.0 + e_next)
-            if j <= 6:
-                e_vals[j] = e_next
-        total = 0.0
-        coef = 1.0
-        for j in range(7):
-            total += coef * e_vals[j]
-            coef = coef * ly / ((j + 1.0) * (j + 1.0))
-        return math.exp(-(lam + y)) * total
-    x = a * b
-    zeta = min(a, b) / max(a, b)
-    pref = math.exp(-delta2)
-    if x < 1e-8:
-        ex = math.exp(-x)
-        ie0 = ex * (1.0 + 0.25 * x * x)
-        s1 = zeta * ex * 0.5 * x * (1.0 + 0.125 * x * x) + zeta * zeta * ex * 0.125 * x * x
-        if d > 0.0:
-            return pref * s1
-        return 1.0 - pref * (ie0 + s1)
-    n_start = int(math.ceil(x + 9.0 * math.sqrt(x) + 14.0))
-    y_next = 0.0
-    y_cur = 1.0
-    horner = 0.0
-    tail = 0.0
-    two_over_x = 2.0 / x
-    for k in range(n_start, 0, -1):
-        horner = zeta * (y_cur + horner)
-        tail += y_cur
-        y_prev = (k * two_over_x) * y_cur + y_next
-        y_next = y_cur
-        y_cur = y_prev
-        if y_cur > 1e250:
-            y_cur *= 1e-250
-            y_next *= 1e-250
-            horner *= 1e-250
-            tail *= 1e-250
-    norm = y_cur + 2.0 * tail
-    s1 = horner / norm
-    if d > 0.0:
-        return pref * s1
-    return 1.0 - pref * (y_cur / norm + s1)
+    return isotropic_p(rho, s, R)

@@ -37,7 +37,8 @@ import numpy as np
 
 from uavdaa.geometry.angles import wrap_scalar
 from uavdaa.geometry.polygon import signed_distance_kernel
-from uavdaa.guidance._kernel import CFG_DT, CFG_K, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIZE, RESOLVING, dgc_decide
+from uavdaa.guidance._kernel import (CFG_DT, CFG_K, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIZE, RESOLVING, dgc_decide,
+                                     packed_recognised)
 from uavdaa.sim.result import SimResult
 from uavdaa.sim.spatial import grid_min_pair_below, grid_neighbours
 
@@ -384,9 +385,8 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
                          prev_owner)
         if sees[i] == SEES_ALL:
             cand += N
-            o_rec = res[10]
             for q in range(N):
-                if o_rec[q]:
+                if packed_recognised(res[5], q):
                     rec += 1
         u[i] = res[0]
         status = res[1]
@@ -914,8 +914,8 @@ def _dependency_stamp() -> str:
 
     root = Path(__file__).resolve().parent.parent
     h = hashlib.sha256()
-    files = [f for sub in ("geometry", "guidance", "risk") for f in sorted((root / sub).glob("*.py"))]
-    files.append(root / "sim" / "spatial.py")
+    files = sorted((root / "geometry").glob("*.py")) + sorted((root / "risk").glob("*.py"))
+    files += [root / "guidance" / "_kernel.py", root / "sim" / "spatial.py"]
     for f in files:
         h.update(f.name.encode())
         h.update(f.read_bytes())

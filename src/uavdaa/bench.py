@@ -1,0 +1,688 @@
+"""Benchmarks: Pc evaluations, DGC decisions, fleet steps, the 100-scenario campaign, memory, BlueSky.
+
+``uavdaa bench`` (and ``python benchmarks/run_all.py``) runs every group of benchmarks in a
+subprocess of its own (``python -m uavdaa.bench --group NAME``), so that each group's peak memory
+(``resource.getrusage`` maxrss, after imports and compilation, and its growth during the timed
+work) is its own, then prints one table and optionally writes JSON. Timings are the best of
+several repetitions: the machine may be shared.
+
+Groups: ``pc``, ``decision``, ``intruders``, ``fleet-10``, ``fleet-100``, ``fleet-1000``,
+``fleet-10000``, ``campaign``, ``campaign-engine``, ``bluesky``. See benchmarks/README.md and
+docs/performance.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+TAG = "UAVDAA-BENCH "
+GROUPS = ("pc", "decision", "intruders", "fleet-10", "fleet-100", "fleet-1000", "fleet-10000", "campaign",
+          "campaign-engine", "bluesky")
+QUICK_SKIP = ("fleet-10000",)
+RING_RADIUS = 693.0
+MiB = 1024.0 * 1024.0
+
+
+# ----------------------------------------------------------------------------- helpers
+def machine_info() -> dict:
+    """The machine and software the numbers were measured on."""
+    import numba
+    import scipy
+
+    cpu = None
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    mem = None
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemTotal"):
+                    mem = round(int(line.split()[1]) / 1024 / 1024, 1)
+                    break
+    except OSError:
+        pass
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except AttributeError:
+        usable = os.cpu_count()
+    try:
+        load = [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        load = None
+    return {
+        "nproc": usable, "cpu_count": os.cpu_count(), "cpu_model": cpu or platform.processor() or "unknown",
+        "memory_gib": mem, "platform": platform.platform(), "python": platform.python_version(),
+        "numpy": np.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
+        "bluesky_simulator": bluesky_version(), "load_average": load,
+        "date": time.strftime("%Y-%m-%d %H:%M:%S %z"),
+    }
+
+
+def bluesky_version():
+    """Version of the installed bluesky-simulator, or None."""
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+
+        return version("bluesky-simulator")
+    except (ImportError, PackageNotFoundError):
+        return None
+
+
+def _maxrss_mib(who=None):
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_SELF if who is None else who)
+    return r.ru_maxrss / 1024.0  # KiB on Linux
+
+
+def _best(fn, number, repeat):
+    """Best time per call (s) of ``repeat`` loops of ``number`` calls."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def _result(name, value, unit, *, target=None, ok=None, **details):
+    return {"name": name, "value": value, "unit": unit, "target": target, "ok": ok, "details": details}
+
+
+def _na(name, why):
+    return {"name": name, "value": None, "unit": None, "target": None, "ok": None, "status": "not available",
+            "details": {"why": why}}
+
+
+def paper_ring_scenarios(n: int = 100, *, sigma=None):
+    """The paper's Monte-Carlo campaign (Table 2): the built-in 'paper' scenario with its intruder moved.
+
+    Run k has the intruder starting at angle 2 pi k / n on the 693 m ring and flying to the opposite
+    point, seeing the obstacles only (the DGC against the polygons); the ownship is the paper's.
+    Starts are rounded to the millimetre as in paper.json, so run 5 of 100 is the 'paper' scenario.
+    Built with `Scenario.with_vehicles` (no re-validation: run n/2 starts on the ownship's start).
+    """
+    import dataclasses
+
+    from uavdaa.scenario import load_scenario
+
+    over = [f"parameters.sensor.sigma={sigma}"] if sigma is not None else []
+    base = load_scenario("paper", overrides=over)
+    own, intr = base.vehicles[0], base.vehicles[1]
+    out = []
+    for k in range(n):
+        a = 2.0 * math.pi * k / n
+        start = np.array([round(RING_RADIUS * math.cos(a), 3), round(RING_RADIUS * math.sin(a), 3)])
+        v = dataclasses.replace(intr, start=start, goal=-start, heading=None)
+        out.append(dataclasses.replace(base.with_vehicles([own, v]), name=f"paper-ring-{k:03d}"))
+    return out
+
+
+def _reference_world(n_intruders=1, seed=0, scattered=False):
+    """Ownship, perception and law of the decision benchmarks (the paper's polygons and intruders).
+
+    One intruder by default: the paper's, 150 m ahead and closing (recognised; the law resolves).
+    ``scattered``: ``n_intruders`` uniform in a 500 m disc round the ownship (60 m clear of it),
+    random headings at 14 m/s.
+    """
+    from uavdaa.guidance import DGC, OwnState, Perception, PolygonSet
+    from uavdaa.scenario import load_scenario
+
+    sc = load_scenario("paper")
+    p = sc.parameters
+    polys = PolygonSet([o.vertices for o in sc.obstacles], [o.name for o in sc.obstacles],
+                       recognition_factor=p.recognition_range_obstacle_factor)
+    law = DGC.from_parameters(p)
+    own = OwnState(position=np.array([-420.0, 20.0]), heading=0.1, speed=14.0, goal=np.array([693.0, 0.0]))
+    if not scattered:
+        pos = np.array([[-280.0, -40.0]])
+        vel = np.array([[-13.3, 4.3]])
+    else:
+        rng = np.random.default_rng(seed)
+        r = np.sqrt(rng.uniform(60.0**2, 500.0**2, n_intruders))
+        b = rng.uniform(-math.pi, math.pi, n_intruders)
+        h = rng.uniform(-math.pi, math.pi, n_intruders)
+        pos = own.position + np.stack([r * np.cos(b), r * np.sin(b)], axis=1)
+        vel = 14.0 * np.stack([np.cos(h), np.sin(h)], axis=1)
+    world = Perception(polygons=polys, intruder_positions=np.ascontiguousarray(pos),
+                       intruder_velocities=np.ascontiguousarray(vel), intruder_sigma=np.full(len(pos), p.sensor.sigma),
+                       intruder_ids=tuple(f"intruder{i}" for i in range(len(pos))))
+    return own, world, law
+
+
+# ----------------------------------------------------------------------------- groups
+def group_pc(quick=False):
+    """Collision-probability evaluations per second (uavdaa.risk)."""
+    try:
+        from uavdaa.risk import probability as pr
+    except Exception as e:  # noqa: BLE001 - reported, not raised
+        return [_na("pc", f"uavdaa.risk.probability: {type(e).__name__}: {e}")]
+    rep = 3 if quick else 7
+    out = []
+    rng = np.random.default_rng(0)
+    n_batch = 20_000 if quick else 100_000
+    iso = getattr(pr, "collision_probability_isotropic", None)
+    if iso is None:
+        out += [_na("pc.isotropic.scalar", "collision_probability_isotropic missing"),
+                _na("pc.isotropic.batched", "collision_probability_isotropic missing")]
+    else:
+        t = _best(lambda: iso(120.0, 50.0, 50.0, 50.0), 500, rep)
+        out.append(_result("pc.isotropic.scalar", 1.0 / t, "evals/s", call_us=1e6 * t,
+                           how="collision_probability_isotropic(120, 50, 50, 50) from Python"))
+        rho = rng.uniform(0.0, 400.0, n_batch)
+        t = _best(lambda: iso(rho, 50.0, 50.0, 50.0), 1, rep)
+        out.append(_result("pc.isotropic.batched", n_batch / t, "evals/s", batch=n_batch,
+                           how="rho uniform on [0, 400] m, sigma 50 m, R0 50 m"))
+    gen = getattr(pr, "collision_probability", None)
+    if gen is None:
+        out += [_na("pc.general.scalar", "collision_probability missing"),
+                _na("pc.general.batched", "collision_probability missing")]
+    else:
+        m1 = np.array([80.0, 30.0])
+        c1 = np.array([[2500.0, 600.0], [600.0, 900.0]])
+        t = _best(lambda: gen(m1, c1, 50.0), 200, rep)
+        out.append(_result("pc.general.scalar", 1.0 / t, "evals/s", call_us=1e6 * t,
+                           how="collision_probability(mean (2,), cov (2, 2), 50) from Python"))
+        nb = n_batch // 10
+        mean = rng.uniform(-300.0, 300.0, (nb, 2))
+        sx = rng.uniform(5.0, 80.0, nb)
+        sy = rng.uniform(5.0, 80.0, nb)
+        rho_c = rng.uniform(-0.8, 0.8, nb)
+        cov = np.empty((nb, 2, 2))
+        cov[:, 0, 0] = sx * sx
+        cov[:, 1, 1] = sy * sy
+        cov[:, 0, 1] = cov[:, 1, 0] = rho_c * sx * sy
+        t = _best(lambda: gen(mean, cov, 50.0), 1, rep)
+        out.append(_result("pc.general.batched", nb / t, "evals/s", batch=nb,
+                           how="means uniform in a 600 m square, anisotropic correlated covariances"))
+    sc = getattr(pr, "_pc_isotropic_scalar", None)
+    if sc is None:
+        out.append(_na("pc.isotropic.compiled", "_pc_isotropic_scalar missing"))
+    else:
+        import numba
+
+        @numba.njit
+        def loop(rho, s, R):
+            acc = 0.0
+            for i in range(rho.shape[0]):
+                acc += sc(rho[i], s, R)
+            return acc
+
+        rho = rng.uniform(0.0, 400.0, n_batch)
+        loop(rho[:10], 50.0, 50.0)
+        t = _best(lambda: loop(rho, 50.0, 50.0), 1, rep)
+        out.append(_result("pc.isotropic.compiled", n_batch / t, "evals/s", batch=n_batch,
+                           how="_pc_isotropic_scalar in a numba loop (what the DGC kernel calls)"))
+    return out
+
+
+def group_decision(quick=False):
+    """One DGC decision through DGC.command, and the same decision inside compiled code."""
+    import numba
+
+    from uavdaa.guidance._kernel import dgc_decide
+
+    own, world, law = _reference_world(1)
+    c = law.command(own, world)
+    rep = 5 if quick else 9
+    t = _best(lambda: law.command(own, world), 1000 if quick else 3000, rep)
+    out = [_result("decision.paper", 1e6 * t, "us", target="<= 20 us", ok=bool(1e6 * t <= 20.0),
+                   status=c.record.status, defining_object=c.record.defining_object,
+                   how="DGC.command from Python: 1 intruder (recognised) and the 3 polygons of 'paper'")]
+    poly = world.polygons
+    args = (law._state, poly.x, poly.y, poly.offsets, poly.recognition_range, world.intruder_positions,
+            world.intruder_velocities, world.intruder_sigma, law._cfg)
+
+    @numba.njit
+    def loop(n, st, px, py, po, prc, ip, iv, isg, cfg):
+        acc = 0.0
+        for _ in range(n):
+            acc += dgc_decide(st, px, py, po, prc, ip, iv, isg, cfg, 0, -1)[0]
+        return acc
+
+    loop(1, *args)
+    n = 20_000
+    t = _best(lambda: loop(n, *args), 1, rep) / n
+    out.append(_result("decision.paper.compiled", 1e6 * t, "us",
+                       how="the same decision, dgc_decide called in a numba loop (the fleet stepper's cost)"))
+    return out
+
+
+def group_intruders(quick=False):
+    """A decision against 1, 10, 100 and 1000 intruders (plus the paper's polygons)."""
+    out = []
+    rep = 3 if quick else 7
+    for n in (1, 10, 100, 1000):
+        own, world, law = _reference_world(n, seed=n, scattered=True)
+        c = law.command(own, world)
+        number = max(20, int(20_000 / (n + 10)) // (4 if quick else 1))
+        t = _best(lambda: law.command(own, world), number, rep)
+        rec = int(np.count_nonzero(c.record.recognised[:n]))
+        out.append(_result(f"decision.intruders.{n}", 1e6 * t, "us", recognised=rec, status=c.record.status,
+                           how="DGC.command; intruders uniform in a 500 m disc round the ownship (60 m clear), "
+                               "random headings at 14 m/s, sigma 50 m; the 3 polygons of 'paper'"))
+    return out
+
+
+def group_fleet(n, quick=False):
+    """One fleet step (every UAV deciding) on ring(n), sparse sensing."""
+    from uavdaa.scenario import ring
+    from uavdaa.sim.fleet import FleetStepper, warm_up
+
+    warm_up()
+    st = FleetStepper(ring(n), seed=0, sensing="sparse")
+    for _ in range(2):
+        st.step()
+    m = (5 if n >= 10_000 else 8) if quick else (12 if n >= 10_000 else 30)
+    times = []
+    stats = []
+    for _ in range(m):
+        t0 = time.perf_counter()
+        st.step()
+        times.append(time.perf_counter() - t0)
+        stats.append(st.last_step_stats)
+    best = min(times)
+    cand = float(np.mean([s["candidates"] for s in stats])) / n
+    rec = float(np.mean([s["recognised"] for s in stats])) / n
+    target, ok = None, None
+    if n == 1000:
+        target, ok = "<= 100 ms", bool(1e3 * best <= 100.0)
+    elif n == 10_000:
+        target, ok = "<= 1500 ms, < 2 GiB", bool(1e3 * best <= 1500.0)
+    return [_result(f"fleet.step.{n}", 1e3 * best, "ms", target=target, ok=ok,
+                    median_ms=1e3 * float(np.median(times)), steps_timed=m, candidates_per_uav=cand,
+                    recognised_per_uav=rec, decisions_per_step=stats[-1]["decisions"], sensing=st.sensing,
+                    ring_radius_m=float(np.hypot(*st.scenario.vehicles[0].start)),
+                    how="FleetStepper(ring(N), sensing='sparse').step() from the start of the flight, one core")]
+
+
+def _campaign_summary(ms):
+    sep = np.array([m["min_separation_m"] if m["min_separation_m"] is not None else np.nan for m in ms])
+    ft = np.array([m["flight_time_s"] for m in ms])
+    return {"min_separation_m": [float(np.nanmin(sep)), float(np.nanmedian(sep)), float(np.nanmax(sep))],
+            "flight_time_s": [float(ft.min()), float(np.median(ft)), float(ft.max())],
+            "arrived": int(sum(m["arrived"] for m in ms)),
+            "loss_of_separation": int(sum(m["loss_of_separation"] for m in ms)),
+            "initial_separation_lost": int(sum(m["initial_separation_lost"] for m in ms)),
+            "steps": int(sum(m["steps"] for m in ms)), "note": "[min, median, max] over the runs"}
+
+
+def group_campaign(quick=False, processes=2):
+    """The paper's 100-scenario DGC campaign through simulate_batch on two processes."""
+    from uavdaa.sim.fleet import simulate_batch, warm_up
+
+    warm_up()
+    scs = paper_ring_scenarios(100)
+    seeds = list(range(100))
+    best = math.inf
+    ms = None
+    for _ in range(1 if quick else 3):
+        t0 = time.perf_counter()
+        ms = simulate_batch(scs, seeds=seeds, processes=processes)
+        best = min(best, time.perf_counter() - t0)
+    return [_result("campaign.dgc100", best, "s", target="<= 2 s", ok=bool(best <= 2.0), processes=processes,
+                    runs=100, summary=_campaign_summary(ms),
+                    how="simulate_batch(paper_ring_scenarios(100), seeds=range(100), processes=2): "
+                        "one compiled run per scenario, dense sensing, the engine's noise draws")]
+
+
+def group_campaign_engine(quick=False):
+    """engine.simulate on a few of the campaign's runs: time per run, and agreement with simulate_batch."""
+    from uavdaa.sim import simulate
+    from uavdaa.sim.fleet import simulate_batch, warm_up
+
+    warm_up()
+    k = [5] if quick else [0, 5, 37]
+    scs = paper_ring_scenarios(100)
+    ts = []
+    agree = True
+    worst = 0.0
+    for i in k:
+        t0 = time.perf_counter()
+        m = simulate(scs[i], seed=i).metrics()
+        ts.append(time.perf_counter() - t0)
+        f = simulate_batch([scs[i]], seeds=i)[0]
+        for key in ("min_separation_m", "flight_time_s", "arrived", "fleet_min_separation_m", "side_switches",
+                    "time_separation_lost_s", "steps"):
+            if m[key] != f[key]:
+                agree = False
+        worst = max(worst, abs(m["path_length_m"] - f["path_length_m"]))
+    per = float(np.median(ts))
+    return [_result("campaign.engine.per_run", per, "s", runs_timed=len(k), extrapolated_100_runs_s=100 * per,
+                    agrees_with_simulate_batch=agree, path_length_max_abs_diff_m=worst,
+                    how="uavdaa.sim.simulate (the readable reference loop), one core")]
+
+
+# ----------------------------------------------------------------------------- BlueSky peer
+def bluesky_ring(n, *, dtlook=20.0, time_limit=None, workdir=None):
+    """Fly ring(n) (without obstacles) in BlueSky: state-based detection, MVP resolution.
+
+    Runs in the calling process (call it in a subprocess: BlueSky keeps global state). Rotorcraft
+    'M600' at the ring's speed (TAS converted to CAS), protected zone R0 (ZONER in NM), MVP with its
+    1.05 margin, lookahead ``dtlook`` s, sim step 0.1 s. A UAV arrives when within the capture radius
+    of its goal, or past it within 150 m (BlueSky flies on past a last waypoint), and is deleted.
+    """
+    import tempfile
+
+    import bluesky as bs
+
+    from uavdaa.scenario import load_scenario, ring
+
+    sc = load_scenario(ring(n, with_obstacles=False))
+    p = sc.parameters
+    wd = workdir or tempfile.mkdtemp(prefix="uavdaa-bluesky-")
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        bs.init(mode="sim", detached=True, workdir=wd)
+    from bluesky.tools import aero
+
+    lat0, lon0 = 38.37, 21.43
+    m_lat = 111319.49
+    m_lon = m_lat * math.cos(math.radians(lat0))
+    alt_ft = 400.0
+    V = float(sc.vehicles[0].speed)
+    cas_kts = float(aero.vtas2cas(V, alt_ft * aero.ft)) / aero.kts
+    cmds = [f"DT {p.dt}", "CDMETHOD CSTATEBASED", "RESO MVP", f"ZONER {p.R0 / aero.nm:.6f}", "ZONEDH 100",
+            f"DTLOOK {dtlook}"]
+    goals = np.array([v.goal for v in sc.vehicles])
+    for k, v in enumerate(sc.vehicles):
+        la, lo = lat0 + v.start[1] / m_lat, lon0 + v.start[0] / m_lon
+        gla, glo = lat0 + v.goal[1] / m_lat, lon0 + v.goal[0] / m_lon
+        hdg = (90.0 - math.degrees(math.atan2(*(v.goal - v.start)[::-1]))) % 360.0
+        cmds += [f"CRE U{k} M600 {la:.9f} {lo:.9f} {hdg:.5f} {alt_ft:.0f} {cas_kts:.5f}",
+                 f"ADDWPT U{k} {gla:.9f} {glo:.9f}", f"LNAV U{k} ON"]
+    with contextlib.redirect_stdout(io.StringIO()):
+        for c in cmds:
+            bs.stack.stack(c)
+        bs.stack.simstack.process()
+    types = set(bs.traf.type)
+    limit = time_limit if time_limit is not None else p.time_limit
+    steps = 0
+    step_time = 0.0
+    fleet_min = math.inf
+    arrived = {}
+    prev_d = {}
+    cap = p.capture_radius
+    while bs.traf.ntraf and bs.sim.simt < limit - 1e-9:
+        t0 = time.perf_counter()
+        bs.sim.step()
+        step_time += time.perf_counter() - t0
+        steps += 1
+        x = (np.asarray(bs.traf.lon) - lon0) * m_lon
+        y = (np.asarray(bs.traf.lat) - lat0) * m_lat
+        if len(x) > 1:
+            from uavdaa.sim.spatial import min_pair_distance
+
+            fleet_min = min(fleet_min, min_pair_distance(np.stack([x, y], axis=1), radius=4 * p.R0))
+        ids = list(bs.traf.id)
+        gone = []
+        for q, acid in enumerate(ids):
+            k = int(acid[1:])
+            d = math.hypot(goals[k, 0] - x[q], goals[k, 1] - y[q])
+            if d <= cap or (d < 150.0 and d > prev_d.get(acid, math.inf)):
+                arrived[k] = float(bs.sim.simt)
+                gone.append(acid)
+            prev_d[acid] = d
+        if gone:
+            with contextlib.redirect_stdout(io.StringIO()):
+                for acid in gone:
+                    bs.stack.stack(f"DEL {acid}")
+                bs.stack.simstack.process()
+    return {"n": n, "steps": steps, "mean_step_ms": 1e3 * step_time / max(1, steps), "sim_time_s": float(bs.sim.simt),
+            "fleet_min_separation_vehicles_m": fleet_min if math.isfinite(fleet_min) else None,
+            "arrived": len(arrived), "flight_time_s": [min(arrived.values()), max(arrived.values())] if arrived else None,
+            "types": sorted(types), "cas_kts": cas_kts, "dtlook_s": dtlook, "cd": "CSTATEBASED", "reso": "MVP",
+            "bluesky_simulator": bluesky_version()}
+
+
+def group_bluesky(quick=False, sizes=None):
+    """The same rings in BlueSky (subprocess each) and in uavdaa: step-time ratio and separations."""
+    if bluesky_version() is None:
+        return [_na("bluesky", "bluesky-simulator is not installed (pip install bluesky-simulator)")]
+    from uavdaa.scenario import ring
+    from uavdaa.sim.fleet import simulate_fleet, warm_up
+
+    warm_up()
+    sizes = sizes or ((9,) if quick else (9, 100))
+    out = []
+    for n in sizes:
+        cmd = [sys.executable, "-m", "uavdaa.bench", "--bluesky-ring", str(n)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env())
+        line = [ln for ln in proc.stdout.splitlines() if ln.startswith(TAG)]
+        if proc.returncode != 0 or not line:
+            err = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+            out.append(_na(f"bluesky.ring.{n}", f"BlueSky run failed: {err}"))
+            continue
+        b = json.loads(line[-1][len(TAG):])
+        mine = {}
+        for sigma in (None, 0.0):
+            d = ring(n, with_obstacles=False, sigma=sigma)
+            r = simulate_fleet(d, seed=0)
+            m = r.metrics()
+            mine["sigma0" if sigma == 0.0 else "sigma_scenario"] = {
+                "mean_step_ms": 1e3 * m["fleet_compute_time_s"] / max(1, m["steps"]),
+                "fleet_min_separation_vehicles_m": m["fleet_min_separation_vehicles_m"],
+                "fleet_arrived": m["fleet_arrived"], "steps": m["steps"], "sensing": "dense" if n <= 64 else "sparse",
+                "sigma_m": float(d["parameters"]["sensor"]["sigma"])}
+        ratio = b["mean_step_ms"] / mine["sigma_scenario"]["mean_step_ms"]
+        out.append(_result(f"bluesky.ring.{n}", ratio, "x slower", bluesky=b, uavdaa=mine,
+                           how="mean step time BlueSky / uavdaa on the same ring without obstacles, whole flights; "
+                               "BlueSky with perfect state, uavdaa with the scenario's sensor noise and with none"))
+    return out
+
+
+def _bluesky_ring_main(n):
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        res = bluesky_ring(n)
+    print(TAG + json.dumps(res), flush=True)
+
+
+# ----------------------------------------------------------------------------- runner
+def run_group(name, quick=False):
+    """Run one group in this process; returns its results with this process's memory figures."""
+    t0 = time.perf_counter()
+    import resource
+
+    # imports and compilation happen before the baseline
+    import uavdaa.sim.fleet  # noqa: F401
+
+    if name.startswith("fleet-") or name.startswith("campaign") or name == "bluesky":
+        from uavdaa.sim.fleet import warm_up
+
+        warm_up()
+    if name in ("decision", "intruders"):
+        from uavdaa.guidance import dgc  # noqa: F401
+    base = _maxrss_mib()
+    if name == "pc":
+        res = group_pc(quick)
+    elif name == "decision":
+        res = group_decision(quick)
+    elif name == "intruders":
+        res = group_intruders(quick)
+    elif name.startswith("fleet-"):
+        res = group_fleet(int(name.split("-", 1)[1]), quick)
+    elif name == "campaign":
+        res = group_campaign(quick)
+    elif name == "campaign-engine":
+        res = group_campaign_engine(quick)
+    elif name == "bluesky":
+        res = group_bluesky(quick)
+    else:
+        raise ValueError(f"unknown benchmark group {name!r} (known: {', '.join(GROUPS)})")
+    peak = _maxrss_mib()
+    children = _maxrss_mib(resource.RUSAGE_CHILDREN)
+    mem = {"baseline_mib": base, "peak_mib": peak, "growth_mib": peak - base, "children_peak_mib": children}
+    for r in res:
+        r["memory"] = mem
+    if name == "fleet-10000":
+        for r in res:
+            if r.get("ok") is not None:
+                r["ok"] = bool(r["ok"] and peak < 2048.0)
+    return {"group": name, "results": res, "wall_s": time.perf_counter() - t0}
+
+
+def _child_env():
+    env = dict(os.environ)
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the folder holding uavdaa/
+    env["PYTHONPATH"] = here + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+def run_group_subprocess(name, quick=False, timeout=1800):
+    cmd = [sys.executable, "-m", "uavdaa.bench", "--group", name] + (["--quick"] if quick else [])
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env(), timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {"group": name, "results": [_na(name, f"timed out after {timeout} s")], "wall_s": timeout}
+    line = [ln for ln in proc.stdout.splitlines() if ln.startswith(TAG)]
+    if proc.returncode != 0 or not line:
+        err = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        return {"group": name, "results": [_na(name, f"failed: {err}")], "wall_s": None}
+    return json.loads(line[-1][len(TAG):])
+
+
+def _fmt(v, unit):
+    if v is None:
+        return "-"
+    if unit == "evals/s":
+        return f"{v:,.0f}"
+    if abs(v) >= 100:
+        return f"{v:,.0f}"
+    if abs(v) >= 10:
+        return f"{v:.1f}"
+    return f"{v:.3g}"
+
+
+def format_table(report) -> str:
+    """The report as a plain-text table, with notes on the campaign and the BlueSky comparison."""
+    rows = [("benchmark", "value", "unit", "target", "ok", "peak MiB", "growth MiB")]
+    missing = []
+    for g in report["groups"]:
+        for r in g["results"]:
+            if r.get("status") == "not available":
+                rows.append((r["name"], "n/a", "", "", "", "", ""))
+                missing.append(f"{r['name']}: not available: {r['details'].get('why', '')}")
+                continue
+            mem = r.get("memory") or {}
+            ok = "" if r.get("ok") is None else ("yes" if r["ok"] else "NO")
+            peak = mem.get("peak_mib")
+            if peak and mem.get("children_peak_mib"):
+                peak = max(peak, mem["children_peak_mib"])
+            rows.append((r["name"], _fmt(r["value"], r["unit"]), r["unit"] or "", r.get("target") or "", ok,
+                         f"{peak:.0f}" if peak else "", f"{mem['growth_mib']:.0f}" if "growth_mib" in mem else ""))
+    w = [max(len(str(row[c])) for row in rows) for c in range(len(rows[0]))]
+    lines = []
+    for i, row in enumerate(rows):
+        lines.append("  ".join(str(x).ljust(w[c]) if c in (0, 2, 3, 4) else str(x).rjust(w[c])
+                               for c, x in enumerate(row)).rstrip())
+        if i == 0:
+            lines.append("  ".join("-" * x for x in w))
+    extra = []
+    for g in report["groups"]:
+        for r in g["results"]:
+            d = r.get("details") or {}
+            if r["name"] == "campaign.dgc100" and "summary" in d:
+                s = d["summary"]
+                extra.append(f"campaign: min separation {s['min_separation_m'][0]:.2f} / {s['min_separation_m'][1]:.2f} / "
+                             f"{s['min_separation_m'][2]:.2f} m, flight time {s['flight_time_s'][0]:.1f} / "
+                             f"{s['flight_time_s'][1]:.1f} / {s['flight_time_s'][2]:.1f} s (min / median / max), "
+                             f"arrived {s['arrived']}/100, separation lost in {s['loss_of_separation']}")
+            if r["name"].startswith("bluesky.ring.") and "bluesky" in d:
+                b, u = d["bluesky"], d["uavdaa"]
+                extra.append(
+                    f"{r['name']}: step {b['mean_step_ms']:.3f} ms (BlueSky) vs {u['sigma_scenario']['mean_step_ms']:.3f} ms "
+                    f"(uavdaa); fleet min separation {_m(b['fleet_min_separation_vehicles_m'])} (BlueSky MVP) vs "
+                    f"{_m(u['sigma_scenario']['fleet_min_separation_vehicles_m'])} (DGC, sigma "
+                    f"{u['sigma_scenario']['sigma_m']:g} m) / {_m(u['sigma0']['fleet_min_separation_vehicles_m'])} "
+                    f"(DGC, sigma 0); arrived {b['arrived']}/{b['n']} vs fleet arrived "
+                    f"{u['sigma_scenario']['fleet_arrived']}")
+            if r["name"] == "campaign.engine.per_run":
+                extra.append(f"engine.simulate: {r['value']:.3f} s per run (100 runs ~ {d['extrapolated_100_runs_s']:.0f} s "
+                             f"on one core); agrees with simulate_batch: {d['agrees_with_simulate_batch']}")
+    m = report["machine"]
+    head = (f"uavdaa bench on {m['cpu_model']} ({m['nproc']} cores), Python {m['python']}, numpy {m['numpy']}, "
+            f"numba {m['numba']}" + (" [quick]" if report.get("quick") else ""))
+    extra += missing
+    return "\n".join([head, ""] + lines + ([""] + extra if extra else []))
+
+
+def _m(x):
+    return "-" if x is None else f"{x:.1f} m"
+
+
+def run_all(groups=None, *, quick=False, bluesky=None, json_path=None, echo=print) -> dict:
+    """Run the groups (each in a subprocess), print the table, write JSON; returns the report.
+
+    ``bluesky``: True requires BlueSky, False skips it, None runs it when installed.
+    """
+    groups = list(groups) if groups else [g for g in GROUPS if not (quick and g in QUICK_SKIP)]
+    unknown = [g for g in groups if g not in GROUPS]
+    if unknown:
+        raise ValueError(f"unknown benchmark group(s) {', '.join(unknown)} (known: {', '.join(GROUPS)})")
+    if bluesky is False and "bluesky" in groups:
+        groups.remove("bluesky")
+    if bluesky and bluesky_version() is None:
+        raise RuntimeError("--bluesky: bluesky-simulator is not installed (pip install bluesky-simulator)")
+    report = {"format": "uavdaa-bench/1", "quick": bool(quick), "machine": machine_info(), "groups": []}
+    for g in groups:
+        if echo:
+            print(f"[bench] {g} ...", file=sys.stderr, flush=True)
+        report["groups"].append(run_group_subprocess(g, quick))
+    report["table"] = format_table(report)
+    if echo:
+        echo(report["table"])
+    if json_path:
+        text = json.dumps(report, indent=2, default=float) + "\n"
+        if json_path == "-":
+            sys.stdout.write(text)
+        else:
+            from uavdaa.experiments.store import atomic_write_text
+
+            atomic_write_text(json_path, text)
+    return report
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m uavdaa.bench", description=__doc__.strip().splitlines()[0])
+    ap.add_argument("--group", help="run one group in this process and print its JSON line")
+    ap.add_argument("--bluesky-ring", type=int, metavar="N", help=argparse.SUPPRESS)
+    ap.add_argument("--only", help="comma-separated groups (default: all)")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--bluesky", action="store_true", default=None)
+    ap.add_argument("--no-bluesky", dest="bluesky", action="store_false")
+    a = ap.parse_args(argv)
+    if a.bluesky_ring:
+        _bluesky_ring_main(a.bluesky_ring)
+        return 0
+    if a.group:
+        res = run_group(a.group, a.quick)
+        print(TAG + json.dumps(res, default=float), flush=True)
+        return 0
+    run_all(a.only.split(",") if a.only else None, quick=a.quick, bluesky=a.bluesky, json_path=a.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
