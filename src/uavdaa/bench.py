@@ -137,7 +137,7 @@ def _reference_world(n_intruders=1, seed=0, scattered=False):
     """Ownship, perception and law of the decision benchmarks (the paper's polygons and intruders).
 
     One intruder by default: the paper's, 150 m ahead and closing (recognised; the law resolves).
-    ``scattered``: ``n_intruders`` uniform in a 500 m disc round the ownship (60 m clear of it),
+    ``scattered``: ``n_intruders`` uniform in a 400 m disc round the ownship (60 m clear of it),
     random headings at 14 m/s.
     """
     from uavdaa.guidance import DGC, OwnState, Perception, PolygonSet
@@ -154,7 +154,7 @@ def _reference_world(n_intruders=1, seed=0, scattered=False):
         vel = np.array([[-13.3, 4.3]])
     else:
         rng = np.random.default_rng(seed)
-        r = np.sqrt(rng.uniform(60.0**2, 500.0**2, n_intruders))
+        r = np.sqrt(rng.uniform(60.0**2, 400.0**2, n_intruders))
         b = rng.uniform(-math.pi, math.pi, n_intruders)
         h = rng.uniform(-math.pi, math.pi, n_intruders)
         pos = own.position + np.stack([r * np.cos(b), r * np.sin(b)], axis=1)
@@ -163,6 +163,70 @@ def _reference_world(n_intruders=1, seed=0, scattered=False):
                        intruder_velocities=np.ascontiguousarray(vel), intruder_sigma=np.full(len(pos), p.sensor.sigma),
                        intruder_ids=tuple(f"intruder{i}" for i in range(len(pos))))
     return own, world, law
+
+
+# ----------------------------------------------------------------------------- compiled loops
+_LOOPS = {}
+
+
+def _loops():
+    """numba loops timing compiled callees (built on first use, compiled by `_prepare`)."""
+    if not _LOOPS:
+        import numba
+
+        from uavdaa.guidance._kernel import dgc_decide
+
+        @numba.njit
+        def decide_loop(n, st, px, py, po, prc, ip, iv, isg, cfg):
+            acc = 0.0
+            for _ in range(n):
+                acc += dgc_decide(st, px, py, po, prc, ip, iv, isg, cfg, 0, -1)[0]
+            return acc
+
+        _LOOPS["decide"] = decide_loop
+        try:
+            from uavdaa.risk.probability import _pc_isotropic_scalar as pc
+        except ImportError:
+            pc = None
+        if pc is not None:
+            @numba.njit
+            def pc_loop(rho, s, R):
+                acc = 0.0
+                for i in range(rho.shape[0]):
+                    acc += pc(rho[i], s, R)
+                return acc
+
+            _LOOPS["pc"] = pc_loop
+    return _LOOPS
+
+
+def _prepare(name):
+    """Imports, compilation and first calls of a group, before its memory baseline."""
+    import uavdaa.sim.fleet as fleet
+
+    if name.startswith(("fleet-", "campaign")) or name == "bluesky":
+        fleet.warm_up()
+    if name in ("decision", "intruders"):
+        own, world, law = _reference_world(1)
+        law.command(own, world)
+        poly = world.polygons
+        _loops()["decide"](1, law._state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+                           world.intruder_positions, world.intruder_velocities, world.intruder_sigma, law._cfg)
+    if name == "pc":
+        try:
+            from uavdaa.risk import probability as pr
+        except Exception:  # noqa: BLE001 - group_pc reports it
+            return
+        for f, a in ((getattr(pr, "collision_probability_isotropic", None), (np.array([1.0, 80.0]), 50.0, 50.0, 50.0)),
+                     (getattr(pr, "collision_probability", None), (np.array([[80.0, 30.0]]),
+                                                                   np.array([[[2500.0, 600.0], [600.0, 900.0]]]), 50.0))):
+            if f is not None:
+                try:
+                    f(*a)
+                except Exception:  # noqa: BLE001
+                    pass
+        if "pc" in _loops():
+            _loops()["pc"](np.array([1.0, 80.0]), 50.0, 50.0)
 
 
 # ----------------------------------------------------------------------------- groups
@@ -210,21 +274,11 @@ def group_pc(quick=False):
         t = _best(lambda: gen(mean, cov, 50.0), 1, rep)
         out.append(_result("pc.general.batched", nb / t, "evals/s", batch=nb,
                            how="means uniform in a 600 m square, anisotropic correlated covariances"))
-    sc = getattr(pr, "_pc_isotropic_scalar", None)
-    if sc is None:
+    if "pc" not in _loops():
         out.append(_na("pc.isotropic.compiled", "_pc_isotropic_scalar missing"))
     else:
-        import numba
-
-        @numba.njit
-        def loop(rho, s, R):
-            acc = 0.0
-            for i in range(rho.shape[0]):
-                acc += sc(rho[i], s, R)
-            return acc
-
+        loop = _loops()["pc"]
         rho = rng.uniform(0.0, 400.0, n_batch)
-        loop(rho[:10], 50.0, 50.0)
         t = _best(lambda: loop(rho, 50.0, 50.0), 1, rep)
         out.append(_result("pc.isotropic.compiled", n_batch / t, "evals/s", batch=n_batch,
                            how="_pc_isotropic_scalar in a numba loop (what the DGC kernel calls)"))
@@ -233,10 +287,6 @@ def group_pc(quick=False):
 
 def group_decision(quick=False):
     """One DGC decision through DGC.command, and the same decision inside compiled code."""
-    import numba
-
-    from uavdaa.guidance._kernel import dgc_decide
-
     own, world, law = _reference_world(1)
     c = law.command(own, world)
     rep = 5 if quick else 9
@@ -248,14 +298,7 @@ def group_decision(quick=False):
     args = (law._state, poly.x, poly.y, poly.offsets, poly.recognition_range, world.intruder_positions,
             world.intruder_velocities, world.intruder_sigma, law._cfg)
 
-    @numba.njit
-    def loop(n, st, px, py, po, prc, ip, iv, isg, cfg):
-        acc = 0.0
-        for _ in range(n):
-            acc += dgc_decide(st, px, py, po, prc, ip, iv, isg, cfg, 0, -1)[0]
-        return acc
-
-    loop(1, *args)
+    loop = _loops()["decide"]
     n = 20_000
     t = _best(lambda: loop(n, *args), 1, rep) / n
     out.append(_result("decision.paper.compiled", 1e6 * t, "us",
@@ -268,14 +311,15 @@ def group_intruders(quick=False):
     out = []
     rep = 3 if quick else 7
     for n in (1, 10, 100, 1000):
-        own, world, law = _reference_world(n, seed=n, scattered=True)
+        own, world, law = _reference_world(n, seed=n, scattered=n > 1)
         c = law.command(own, world)
         number = max(20, int(20_000 / (n + 10)) // (4 if quick else 1))
         t = _best(lambda: law.command(own, world), number, rep)
         rec = int(np.count_nonzero(c.record.recognised[:n]))
         out.append(_result(f"decision.intruders.{n}", 1e6 * t, "us", recognised=rec, status=c.record.status,
-                           how="DGC.command; intruders uniform in a 500 m disc round the ownship (60 m clear), "
-                               "random headings at 14 m/s, sigma 50 m; the 3 polygons of 'paper'"))
+                           how="DGC.command; 1: the reference intruder of decision.paper; more: uniform in a 400 m "
+                               "disc round the ownship (60 m clear), random headings at 14 m/s, sigma 50 m; "
+                               "the 3 polygons of 'paper'"))
     return out
 
 
@@ -504,15 +548,7 @@ def run_group(name, quick=False):
     t0 = time.perf_counter()
     import resource
 
-    # imports and compilation happen before the baseline
-    import uavdaa.sim.fleet  # noqa: F401
-
-    if name.startswith("fleet-") or name.startswith("campaign") or name == "bluesky":
-        from uavdaa.sim.fleet import warm_up
-
-        warm_up()
-    if name in ("decision", "intruders"):
-        from uavdaa.guidance import dgc  # noqa: F401
+    _prepare(name)  # imports and compilation happen before the baseline
     base = _maxrss_mib()
     if name == "pc":
         res = group_pc(quick)

@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+
+from uavdaa.sim.forecast import forecast_traffic
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,7 +20,7 @@ from uavdaa.guidance.base import OwnState, Perception, PolygonSet
 from uavdaa.guidance.blocked import polygon_blocked_arc
 from uavdaa.guidance.mvp import MVP, detect_conflict, mvp_velocity_change
 from uavdaa.guidance.pso import (
-    PSO, PSOPlan, eq24_cost, forecast_traffic, offset_knots, pso_equation, rollout_swarm, rollout_swarm_fast,
+    PSO, PSOPlan, eq24_cost, offset_knots, pso_equation, rollout_swarm, rollout_swarm_fast,
 )
 from uavdaa.guidance.vo import VelocityObstacle, heading_offsets, intruder_miss_distance, vo_heading
 from uavdaa.scenario.io import load_scenario

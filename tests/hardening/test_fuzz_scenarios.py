@@ -5,9 +5,7 @@ output file left behind.
 """
 import copy
 import json
-import math
 
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

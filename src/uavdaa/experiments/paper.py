@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 from uavdaa.experiments.campaign import (
-    REFERENCE_METHOD,
     Campaign,
     RunSpec,
     _canonical,

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -384,58 +384,6 @@ class TrafficForecast:
         return np.where(outside[..., None, None], np.nan, out)
 
 
-def forecast_traffic(scenario, index, guidance, *, seed=0) -> TrafficForecast:
-    """The other vehicles' future true positions, by flying the scenario without vehicle ``index``.
-
-    Each other vehicle keeps its guidance (``guidance`` lists them after any --method override);
-    another PSO vehicle is forecast as 'straight' (no recursion). Removing the planner is exact for
-    vehicles that do not see it (the paper's intruder sees obstacles only); vehicles that see all
-    would in the real flight react to it, which the forecast does not know. The engine lets a
-    vehicle that need not arrive stop when the ones that must have arrived, so vehicles still
-    flying at that point are forecast again, each from a run in which it comes first.
-    """
-    from uavdaa.sim import simulate
-
-    p = scenario.parameters
-    dt = p.dt
-    steps_max = int(math.ceil(p.time_limit / dt - 1e-9))
-    others = [j for j in range(len(scenario.vehicles)) if j != index]
-    out = np.full((steps_max + 1, len(others), 2), np.nan)
-    ids = tuple(scenario.vehicles[j].id for j in others)
-    if not others:
-        return TrafficForecast(0.0, dt, out, ids)
-    vehicles = {}
-    for j in others:
-        g = guidance[j] if j < len(guidance) else scenario.vehicles[j].guidance
-        vehicles[j] = replace(scenario.vehicles[j], guidance="straight" if g == "pso" else g)
-    todo = []
-    for col, j in enumerate(others):
-        v = vehicles[j]
-        if v.guidance == "scripted":
-            tr = v.trajectory
-            for k in range(steps_max + 1):
-                t = k * dt
-                if t <= tr.t[-1] + 1e-9:
-                    out[k, col] = tr.at(t)[0]
-        else:
-            todo.append(j)
-    while todo:
-        first = todo[0]
-        order = [first] + [j for j in others if j != first]
-        res = simulate(scenario.with_vehicles([vehicles[j] for j in order]), seed=seed, record_decisions=False)
-        complete = res.steps >= steps_max
-        for pos_col, j in enumerate(order):
-            if j not in todo:
-                continue
-            col = others.index(j)
-            arrived = bool(np.isfinite(res.arrived_at[pos_col]))
-            if complete or arrived or j == first:
-                n = res.positions.shape[0]
-                out[:n, col] = res.positions[:, pos_col]
-                todo.remove(j)
-    return TrafficForecast(0.0, dt, out, ids)
-
-
 @dataclass(frozen=True)
 class PSOContext:
     """What `PSO.plan` hands to the first command: the obstacles and the traffic forecast."""
@@ -560,15 +508,20 @@ class PSO:
         return f"PSO({', '.join(f'{k}={v!r}' for k, v in self.params.items())})"
 
     # ------------------------------------------------------------------ before flight (untimed)
-    def plan(self, scenario, index, guidance, *, seed=0) -> PSOContext:
-        """Gather the planner's knowledge: obstacles it sees and the traffic it is told about."""
+    def plan(self, scenario, index, guidance, *, seed=0, forecast=None) -> PSOContext:
+        """Gather the planner's knowledge: obstacles it sees and the traffic it is told about.
+
+        ``forecast`` is a callable with no argument returning the other vehicles' future true
+        positions (a `TrafficForecast`); the simulator provides it (`uavdaa.sim.forecast`), so the
+        law itself never runs a simulation.
+        """
         v = scenario.vehicles[index]
         p = scenario.parameters
         polys = EMPTY_POLYGONS
         if v.sees in ("all", "obstacles"):
             polys = PolygonSet([o.vertices for o in scenario.obstacles], [o.name for o in scenario.obstacles],
                                recognition_factor=p.recognition_range_obstacle_factor)
-        traffic = forecast_traffic(scenario, index, guidance, seed=seed) if v.sees == "all" else None
+        traffic = forecast() if (v.sees == "all" and forecast is not None) else None
         return PSOContext(polygons=polys, traffic=traffic, seed=int(seed), index=int(index))
 
     # ------------------------------------------------------------------------------ the planner

@@ -16,8 +16,10 @@ class Straight:
         self.params = check_params(type(self).__name__, params, dict(K=1.0, turn_rate_limit=None))
 
     @classmethod
-    def from_parameters(cls, p):
-        return cls(K=p.K, turn_rate_limit=p.turn_rate_limit)
+    def from_parameters(cls, p, **overrides):
+        kw = dict(K=p.K, turn_rate_limit=p.turn_rate_limit)
+        kw.update(overrides)
+        return cls(**kw)
 
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
         d = own.goal - own.position

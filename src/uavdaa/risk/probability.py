@@ -14,7 +14,6 @@ used by the guidance loop.
 
 from __future__ import annotations
 
-import math
 
 import numba
 import numpy as np

@@ -114,7 +114,10 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
     memory = [None] * n
     for i, law in enumerate(laws):
         if law is not None and hasattr(law, "plan"):
-            memory[i] = law.plan(sc, i, guidance, seed=seed)
+            from uavdaa.sim.forecast import forecast_traffic
+
+            memory[i] = law.plan(sc, i, guidance, seed=seed,
+                                 forecast=lambda i=i: forecast_traffic(sc, i, guidance, seed=seed))
     # a recorded track enters the airspace at its first time
     enters_at = np.array([v.trajectory.t[0] if v.trajectory is not None else 0.0 for v in sc.vehicles])
     active = enters_at <= 0.0
