@@ -175,7 +175,6 @@ def simulate(scenario, *, method=None, seed=0, rng=None, filter=None, law_overri
     while k < steps_max and np.any(active & must_arrive):
         # sensing (true positions at t)
         if observers:
-            obs_idx = np.array(observers)
             zp, zv, sig = measure(rng, pos, vel, (len(observers), n), p.sensor.sigma, p.sensor.velocity_sigma,
                                   extra_sigma, p.sensor.dropout)
             e_pos, e_vel, e_cov = filt.update(zp, zv, sig, p.sensor.velocity_sigma)
