@@ -133,6 +133,29 @@ def paper_ring_scenarios(n: int = 100, *, sigma=None):
     return out
 
 
+def ring_scenario(n: int, **kw):
+    """``ring(n)`` as a `Scenario`, validated in O(n).
+
+    `scenario_from_dict` compares every pair of starts (O(n^2): about 5 s at n = 1000 and minutes at
+    10 000); here the parameters are validated with the first two vehicles, every vehicle on its
+    own, and the starts are checked for duplicates through a set. Rings with obstacles (n <= 9) go
+    through `load_scenario`.
+    """
+    import dataclasses
+
+    from uavdaa.scenario import load_scenario, ring, scenario_from_dict
+    from uavdaa.scenario.model import ScenarioError, _vehicle
+
+    d = ring(n, **kw)
+    if n <= 50 or d["obstacles"]:
+        return load_scenario(d)
+    base = scenario_from_dict(dict(d, vehicles=d["vehicles"][:2]))
+    vs = tuple(_vehicle(v, f"vehicles[{i}]") for i, v in enumerate(d["vehicles"]))
+    if len({(float(v.start[0]), float(v.start[1])) for v in vs}) != n:
+        raise ScenarioError(f"ring({n}): two vehicles share a start")
+    return dataclasses.replace(base.with_vehicles(vs), name=d["name"], about=d["about"], raw=None)
+
+
 def _reference_world(n_intruders=1, seed=0, scattered=False):
     """Ownship, perception and law of the decision benchmarks (the paper's polygons and intruders).
 
@@ -202,7 +225,7 @@ def _loops():
 
 def _prepare(name):
     """Imports, compilation and first calls of a group, before its memory baseline."""
-    import uavdaa.sim.fleet as fleet
+    from uavdaa.sim import fleet
 
     if name.startswith(("fleet-", "campaign")) or name == "bluesky":
         fleet.warm_up()
@@ -217,13 +240,13 @@ def _prepare(name):
             from uavdaa.risk import probability as pr
         except Exception:  # noqa: BLE001 - group_pc reports it
             return
+        cov = np.array([[[2500.0, 600.0], [600.0, 900.0]]])
         for f, a in ((getattr(pr, "collision_probability_isotropic", None), (np.array([1.0, 80.0]), 50.0, 50.0, 50.0)),
-                     (getattr(pr, "collision_probability", None), (np.array([[80.0, 30.0]]),
-                                                                   np.array([[[2500.0, 600.0], [600.0, 900.0]]]), 50.0))):
+                     (getattr(pr, "collision_probability", None), (np.array([[80.0, 30.0]]), cov, 50.0))):
             if f is not None:
                 try:
                     f(*a)
-                except Exception:  # noqa: BLE001
+                except Exception:  # noqa: BLE001, S110 - group_pc reports a failing function
                     pass
         if "pc" in _loops():
             _loops()["pc"](np.array([1.0, 80.0]), 50.0, 50.0)
@@ -314,7 +337,7 @@ def group_intruders(quick=False):
         own, world, law = _reference_world(n, seed=n, scattered=n > 1)
         c = law.command(own, world)
         number = max(20, int(20_000 / (n + 10)) // (4 if quick else 1))
-        t = _best(lambda: law.command(own, world), number, rep)
+        t = _best(lambda law=law, own=own, world=world: law.command(own, world), number, rep)
         rec = int(np.count_nonzero(c.record.recognised[:n]))
         out.append(_result(f"decision.intruders.{n}", 1e6 * t, "us", recognised=rec, status=c.record.status,
                            how="DGC.command; 1: the reference intruder of decision.paper; more: uniform in a 400 m "
@@ -325,11 +348,10 @@ def group_intruders(quick=False):
 
 def group_fleet(n, quick=False):
     """One fleet step (every UAV deciding) on ring(n), sparse sensing."""
-    from uavdaa.scenario import ring
     from uavdaa.sim.fleet import FleetStepper, warm_up
 
     warm_up()
-    st = FleetStepper(ring(n), seed=0, sensing="sparse")
+    st = FleetStepper(ring_scenario(n), seed=0, sensing="sparse")
     for _ in range(2):
         st.step()
     m = (5 if n >= 10_000 else 8) if quick else (12 if n >= 10_000 else 30)
@@ -352,7 +374,8 @@ def group_fleet(n, quick=False):
                     median_ms=1e3 * float(np.median(times)), steps_timed=m, candidates_per_uav=cand,
                     recognised_per_uav=rec, decisions_per_step=stats[-1]["decisions"], sensing=st.sensing,
                     ring_radius_m=float(np.hypot(*st.scenario.vehicles[0].start)),
-                    how="FleetStepper(ring(N), sensing='sparse').step() from the start of the flight, one core")]
+                    how="FleetStepper(ring(N), sensing='sparse').step() from the start of the flight, one core "
+                        "(best of the steps timed)")]
 
 
 def _campaign_summary(ms):
@@ -425,9 +448,7 @@ def bluesky_ring(n, *, dtlook=20.0, time_limit=None, workdir=None):
 
     import bluesky as bs
 
-    from uavdaa.scenario import load_scenario, ring
-
-    sc = load_scenario(ring(n, with_obstacles=False))
+    sc = ring_scenario(n, with_obstacles=False)
     p = sc.parameters
     wd = workdir or tempfile.mkdtemp(prefix="uavdaa-bluesky-")
     import contextlib
@@ -491,7 +512,8 @@ def bluesky_ring(n, *, dtlook=20.0, time_limit=None, workdir=None):
                 bs.stack.simstack.process()
     return {"n": n, "steps": steps, "mean_step_ms": 1e3 * step_time / max(1, steps), "sim_time_s": float(bs.sim.simt),
             "fleet_min_separation_vehicles_m": fleet_min if math.isfinite(fleet_min) else None,
-            "arrived": len(arrived), "flight_time_s": [min(arrived.values()), max(arrived.values())] if arrived else None,
+            "arrived": len(arrived),
+            "flight_time_s": [min(arrived.values()), max(arrived.values())] if arrived else None,
             "types": sorted(types), "cas_kts": cas_kts, "dtlook_s": dtlook, "cd": "CSTATEBASED", "reso": "MVP",
             "bluesky_simulator": bluesky_version()}
 
@@ -500,7 +522,6 @@ def group_bluesky(quick=False, sizes=None):
     """The same rings in BlueSky (subprocess each) and in uavdaa: step-time ratio and separations."""
     if bluesky_version() is None:
         return [_na("bluesky", "bluesky-simulator is not installed (pip install bluesky-simulator)")]
-    from uavdaa.scenario import ring
     from uavdaa.sim.fleet import simulate_fleet, warm_up
 
     warm_up()
@@ -508,7 +529,7 @@ def group_bluesky(quick=False, sizes=None):
     out = []
     for n in sizes:
         cmd = [sys.executable, "-m", "uavdaa.bench", "--bluesky-ring", str(n)]
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env())
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env(), check=False)
         line = [ln for ln in proc.stdout.splitlines() if ln.startswith(TAG)]
         if proc.returncode != 0 or not line:
             err = (proc.stderr.strip().splitlines() or ["no output"])[-1]
@@ -517,14 +538,14 @@ def group_bluesky(quick=False, sizes=None):
         b = json.loads(line[-1][len(TAG):])
         mine = {}
         for sigma in (None, 0.0):
-            d = ring(n, with_obstacles=False, sigma=sigma)
+            d = ring_scenario(n, with_obstacles=False, sigma=sigma)
             r = simulate_fleet(d, seed=0)
             m = r.metrics()
             mine["sigma0" if sigma == 0.0 else "sigma_scenario"] = {
                 "mean_step_ms": 1e3 * m["fleet_compute_time_s"] / max(1, m["steps"]),
                 "fleet_min_separation_vehicles_m": m["fleet_min_separation_vehicles_m"],
                 "fleet_arrived": m["fleet_arrived"], "steps": m["steps"], "sensing": "dense" if n <= 64 else "sparse",
-                "sigma_m": float(d["parameters"]["sensor"]["sigma"])}
+                "sigma_m": float(d.parameters.sensor.sigma)}
         ratio = b["mean_step_ms"] / mine["sigma_scenario"]["mean_step_ms"]
         out.append(_result(f"bluesky.ring.{n}", ratio, "x slower", bluesky=b, uavdaa=mine,
                            how="mean step time BlueSky / uavdaa on the same ring without obstacles, whole flights; "
@@ -588,7 +609,8 @@ def _child_env():
 def run_group_subprocess(name, quick=False, timeout=1800):
     cmd = [sys.executable, "-m", "uavdaa.bench", "--group", name] + (["--quick"] if quick else [])
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env(), timeout=timeout)
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=_child_env(), timeout=timeout,
+                              check=False)
     except subprocess.TimeoutExpired:
         return {"group": name, "results": [_na(name, f"timed out after {timeout} s")], "wall_s": timeout}
     line = [ln for ln in proc.stdout.splitlines() if ln.startswith(TAG)]
@@ -640,21 +662,24 @@ def format_table(report) -> str:
             d = r.get("details") or {}
             if r["name"] == "campaign.dgc100" and "summary" in d:
                 s = d["summary"]
-                extra.append(f"campaign: min separation {s['min_separation_m'][0]:.2f} / {s['min_separation_m'][1]:.2f} / "
-                             f"{s['min_separation_m'][2]:.2f} m, flight time {s['flight_time_s'][0]:.1f} / "
-                             f"{s['flight_time_s'][1]:.1f} / {s['flight_time_s'][2]:.1f} s (min / median / max), "
+                sep = s["min_separation_m"]
+                ft = s["flight_time_s"]
+                extra.append(f"campaign: min separation {sep[0]:.2f} / {sep[1]:.2f} / {sep[2]:.2f} m, flight time "
+                             f"{ft[0]:.1f} / {ft[1]:.1f} / {ft[2]:.1f} s (min / median / max), "
                              f"arrived {s['arrived']}/100, separation lost in {s['loss_of_separation']}")
             if r["name"].startswith("bluesky.ring.") and "bluesky" in d:
                 b, u = d["bluesky"], d["uavdaa"]
                 extra.append(
-                    f"{r['name']}: step {b['mean_step_ms']:.3f} ms (BlueSky) vs {u['sigma_scenario']['mean_step_ms']:.3f} ms "
+                    f"{r['name']}: step {b['mean_step_ms']:.3f} ms (BlueSky) vs "
+                    f"{u['sigma_scenario']['mean_step_ms']:.3f} ms "
                     f"(uavdaa); fleet min separation {_m(b['fleet_min_separation_vehicles_m'])} (BlueSky MVP) vs "
                     f"{_m(u['sigma_scenario']['fleet_min_separation_vehicles_m'])} (DGC, sigma "
                     f"{u['sigma_scenario']['sigma_m']:g} m) / {_m(u['sigma0']['fleet_min_separation_vehicles_m'])} "
                     f"(DGC, sigma 0); arrived {b['arrived']}/{b['n']} vs fleet arrived "
                     f"{u['sigma_scenario']['fleet_arrived']}")
             if r["name"] == "campaign.engine.per_run":
-                extra.append(f"engine.simulate: {r['value']:.3f} s per run (100 runs ~ {d['extrapolated_100_runs_s']:.0f} s "
+                extra.append(f"engine.simulate: {r['value']:.3f} s per run "
+                             f"(100 runs ~ {d['extrapolated_100_runs_s']:.0f} s "
                              f"on one core); agrees with simulate_batch: {d['agrees_with_simulate_batch']}")
     m = report["machine"]
     head = (f"uavdaa bench on {m['cpu_model']} ({m['nproc']} cores), Python {m['python']}, numpy {m['numpy']}, "

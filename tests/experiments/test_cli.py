@@ -24,7 +24,7 @@ def test_montecarlo_runs_with_listed_reference_and_a_clean_dataset(tmp_path):
     assert sorted(zip(t["method"], t["run"])) == [("dgc", 0), ("dgc", 1), ("straight", 0), ("straight", 1)]
     assert set(t["repetition"]) == {0, 1} and (t["status"] == "ok").all()
     assert t["seed"].nunique() == 2  # fresh noise per run, the same for both methods of a run
-    assert not list((out / ".reference").glob("*.parquet"))  # straight was listed: no separate reference
+    assert not list((out / ".reference").glob("part-*"))  # straight was listed: no separate reference
     s = json.loads((out / "_summary" / "summary.json").read_text())
     assert set(s["methods"]) == {"dgc", "straight"} and s["risk_ratios"][0]["reference"] == "straight"
     rr = json.loads((out / "_summary" / "risk_ratios.json").read_text())

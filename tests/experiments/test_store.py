@@ -57,6 +57,9 @@ def test_reference_rows_and_other_files_stay_out_of_the_dataset(tmp_path):
     (tmp_path / "_summary" / "summary.json").write_text("{}")
     (tmp_path / "results" / ".part-x.parquet.123.tmp").write_bytes(b"half a file")
     assert ds.dataset(str(tmp_path), format="parquet").to_table().num_rows == 1
+    # globs as DuckDB and polars take them see only the results
+    assert [p.parent.name for p in tmp_path.glob("**/*.parquet")] == ["results"]
+    assert len(list((tmp_path / ".reference").glob("part-*.parquet.ref"))) == 1
     assert len(load_results(tmp_path)) == 1
     assert sorted(load_results(tmp_path, reference=True)["method"]) == ["dgc", "straight"]
     assert st.remove_temporary() == 1

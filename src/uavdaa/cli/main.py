@@ -65,6 +65,12 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("uavdaa: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into a reader that stopped (head): not an error of ours
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 1
     except Exception as e:  # noqa: BLE001 - the one place that turns errors into exit codes
         if os.environ.get("UAVDAA_DEBUG"):
             raise

@@ -48,7 +48,14 @@ def main(args):
     for path in (args.plot, args.decisions):
         if path:
             _check_writable(path)
-    res = simulate(sc, method=args.method, seed=args.seed, filter=args.filter)
+    from uavdaa.sim.fleet import fleet_supported, simulate_fleet
+
+    if len(sc.vehicles) > 50 and not args.decisions and fleet_supported(sc, method=args.method, filter=args.filter) is None:
+        # large all-DGC fleets: the compiled fleet stepper (identical to the engine's loop up to 64 vehicles)
+        res = simulate_fleet(sc, seed=args.seed, method=args.method, filter=args.filter, record=bool(args.plot),
+                             record_every=max(1, len(sc.vehicles) // 100))
+    else:
+        res = simulate(sc, method=args.method, seed=args.seed, filter=args.filter)
     m = res.metrics()
     if args.plot:
         from uavdaa.viz.figures import plot_run

@@ -334,7 +334,10 @@ def _seed_free_key(task):
     vs = task["scenario"].get("vehicles", [])
     if any(v.get("sees", "all") == "all" and v.get("guidance") != "scripted" for v in vs[1:]):
         return None
-    text = json.dumps(task["scenario"], sort_keys=True, allow_nan=True)
+    # nothing senses in such a flight, so the sensor's parameters cannot change it either
+    d = copy.deepcopy(task["scenario"])
+    d.get("parameters", {}).pop("sensor", None)
+    text = json.dumps(d, sort_keys=True, allow_nan=True)
     return (task["method"], task.get("filter"), hashlib.sha256(text.encode()).hexdigest())
 
 
@@ -372,6 +375,14 @@ def execute_task(task: dict) -> dict:
         for k in ("method", "seed"):
             m.pop(k, None)
         row.update(m)
+        if result is not None and not task["reference"]:
+            # the replay of the run for the HTML report (a few kB gzipped)
+            import gzip
+
+            from uavdaa.viz.replay import replay_data
+
+            text = json.dumps(replay_data(result), separators=(",", ":"))
+            row["_replay"] = gzip.compress(text.encode("utf-8"), mtime=0)
         row["status"] = "ok"
         row["error"] = None
     except Exception as e:  # noqa: BLE001 - a failed run is a row, the campaign goes on
@@ -414,7 +425,8 @@ def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=N
                   log=None) -> CampaignRun:
     """Fly every run of ``campaigns`` not yet stored in ``out`` on one executor; see `run_campaign`."""
     from uavdaa.experiments.executors import make_executor
-    from uavdaa.experiments.store import ResultStore
+    from uavdaa.experiments.store import ResultStore, atomic_write_bytes
+    from uavdaa.viz.replay import replay_path
 
     campaigns = [campaigns] if isinstance(campaigns, Campaign) else list(campaigns)
     names = [c.name for c in campaigns]
@@ -461,6 +473,9 @@ def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=N
                 for row in ex.map(execute_task, pending):
                     ref = row.pop("_reference")
                     res = row.pop("_result", None)
+                    replay = row.pop("_replay", None)
+                    if replay is not None:  # before the row: a stored row always has its replay
+                        atomic_write_bytes(replay_path(out, row["campaign"], row["method"], row["run"]), replay)
                     store.write_row(row, reference=ref)
                     if res is not None:
                         run.sim_results[(row["campaign"], row["method"], row["run"])] = res

@@ -3,7 +3,8 @@
 - Table 2 / Fig. 6: the intruder-ring campaign (`intruder_ring_campaign`) with N = 100 on the built-in
   ``paper`` scenario for DGC, APF and PSO; ranges are box-plot adjacent values.
 - Fig. 5: the ``paper`` scenario flown once by each method; Fig. 8: the 9-UAV ring (`ring(9)`).
-- Fig. 7: sensor sigma in 0, 10, ..., 100 m, DGC, tau from eq. (25) (the scenario's ``tau: null``).
+- Fig. 7: sensor sigma in 0, 10, ..., 100 m, DGC, tau from eq. (25) (the scenario's ``tau: null``), over
+  the intruder-ring encounters (the paper's Fig. 5 encounter does not meet on this geometry).
 - Fig. 9: 1 to 9 UAVs on the ring, fleet minimum separation and compute time against n.
 
 The specification and the paper's published figures are in ``uavdaa/data/paper-experiments.json``.
@@ -34,7 +35,7 @@ EXPERIMENTS = ("table2", "fig5", "fig7", "fig8", "fig9")
 # than the paper's 100 so that `make demo` stays within its time budget on a 2-core machine
 # (`--runs` raises it); the summary says so.
 TABLE2_RUNS = 100
-FIG7_REPETITIONS = 10
+FIG7_REPETITIONS = 12
 FIG9_REPETITIONS = 2
 PAPER_METHODS = ("dgc", "apf", "pso")
 
@@ -67,12 +68,27 @@ def table2_campaign(runs: int = TABLE2_RUNS, *, methods=PAPER_METHODS, seed: int
 
 
 def fig7_campaign(repetitions: int = FIG7_REPETITIONS, *, sigmas=None, seed: int = 0) -> Campaign:
-    """Fig. 7: the paper scenario with DGC for each sensor sigma, ``repetitions`` runs each, tau by eq. (25)."""
+    """Fig. 7: DGC for each sensor sigma, over ``repetitions`` encounters of the intruder ring, tau by eq. (25).
+
+    The paper flies its Fig. 5 scenario 100 times per sigma. On the reference geometry the DGC ownship's
+    route of that scenario never brings its intruder within recognition range (closest 545 m), so the
+    noise could not change the flight. The sweep therefore flies the ring encounters of Table 2
+    (intruder k of ``repetitions`` starting at 2 pi k / repetitions), the same encounters at every sigma
+    (paired), each with its own noise draw.
+    """
     spec = paper_experiments()["figure_7_noise_sweep"]
+    ring = paper_experiments()["table_2_monte_carlo"]
     sigmas = [float(s) for s in (sigmas if sigmas is not None else spec["sigma_m"])]
-    return sweep_campaign("paper", "parameters.sensor.sigma", sigmas, repetitions, column="sigma",
-                          methods=("dgc",), seed=seed, name="fig7",
-                          overrides=["parameters.sensor.tau=null"])
+    runs = []
+    for sig in sigmas:
+        c = intruder_ring_campaign("paper", repetitions, radius=float(ring["ring_radius"]), methods=("dgc",),
+                                   seed=seed, name="fig7",
+                                   overrides=[f"parameters.sensor.sigma={sig}", "parameters.sensor.tau=null"])
+        for k, r in enumerate(c.runs):
+            runs.append(RunSpec(r.scenario, {**r.params, "sigma": sig, "repetition": k}))
+    return Campaign(name="fig7", runs=tuple(runs), methods=("dgc",), seed=seed, kind="sweep",
+                    about=f"DGC over {repetitions} intruder-ring encounters for each sensor sigma in {sigmas} m "
+                          "(tau by eq. 25)")
 
 
 def fig9_campaign(sizes=None, repetitions: int = FIG9_REPETITIONS, *, seed: int = 0) -> Campaign:
@@ -392,11 +408,14 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
             "ours": fig7_table(f7df),
             "paper": {"claim": "the minimum distance of 50 m is well guaranteed up to sigma of about 80 m, and the "
                                "flight time (the detour) stays nearly constant as the noise grows."},
+            "scenario_note": ("flown over the intruder-ring encounters of Table 2 (the same encounters at every sigma), "
+                              "not the Fig. 5 encounter alone: on the reference geometry that encounter never brings "
+                              "the intruder within the DGC ownship's recognition range, so noise could not change it"),
         }
         if r7 < spec["figure_7_noise_sweep"]["repetitions"]:
             sections["fig7"]["note"] = (f"{r7} repetitions per sigma instead of the paper's "
                                         f"{spec['figure_7_noise_sweep']['repetitions']} (the default keeps `make demo` "
-                                        "short; `uavdaa reproduce fig7 --runs 100` flies the paper's count)")
+                                        "short; `uavdaa reproduce fig7 --runs 100` flies 100 encounters per sigma)")
         from uavdaa.scenario.io import load_scenario
 
         rrc = load_scenario("paper").parameters.recognition_range_intruder

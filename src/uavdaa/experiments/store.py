@@ -33,9 +33,10 @@ def atomic_write_text(path, text: str) -> None:
 #
 # A results folder DIR holds:
 #   DIR/results/part-<campaign>-<config hash>-<method>-<run>.parquet   one row per run (the dataset)
-#   DIR/.reference/part-...parquet     the unequipped reference runs (method 'straight') flown only
-#                                      for the risk ratios; the leading dot keeps them out of the dataset
-#                                      (pyarrow, and shell globs, skip names starting with '.' or '_')
+#   DIR/.reference/part-...parquet.ref the unequipped reference runs (method 'straight') flown only
+#                                      for the risk ratios: Parquet files too, kept out of the dataset by the
+#                                      leading dot (pyarrow skips names starting with '.' or '_') and by the
+#                                      suffix (globs such as DIR/**/*.parquet in DuckDB or polars miss them)
 #   DIR/_summary/ ...                  summaries of `uavdaa montecarlo` (out of the dataset too)
 # Every part has the same fixed schema, so readers that take the schema from the first file (pyarrow,
 # polars, DuckDB) see every column. A part is written to a hidden temporary file and renamed, so a
@@ -84,15 +85,21 @@ def result_schema():
     return pa.schema([(name, types[typ]) for name, typ in RESULT_COLUMNS])
 
 
-def _part_name(campaign: str, config_hash: str, method: str, run: int) -> str:
-    return f"part-{campaign}-{config_hash}-{method}-{int(run):06d}.parquet"
+RESULT_SUFFIX = ".parquet"
+REFERENCE_SUFFIX = ".parquet.ref"
+
+
+def _part_name(campaign: str, config_hash: str, method: str, run: int, *, reference: bool = False) -> str:
+    suffix = REFERENCE_SUFFIX if reference else RESULT_SUFFIX
+    return f"part-{campaign}-{config_hash}-{method}-{int(run):06d}{suffix}"
 
 
 def _parse_part(name: str):
-    """(campaign, config_hash, method, run) of a part file name, or None."""
-    if not (name.startswith("part-") and name.endswith(".parquet")):
+    """(campaign, config_hash, method, run) of a part file name (result or reference), or None."""
+    suffix = next((x for x in (RESULT_SUFFIX, REFERENCE_SUFFIX) if name.endswith(x)), None)
+    if not name.startswith("part-") or suffix is None:
         return None
-    parts = name[len("part-"):-len(".parquet")].rsplit("-", 3)
+    parts = name[len("part-"):-len(suffix)].rsplit("-", 3)
     if len(parts) != 4 or not parts[3].isdigit():
         return None
     return parts[0], parts[1], parts[2], int(parts[3])
@@ -208,7 +215,8 @@ class ResultStore:
         table = pa.Table.from_pylist([row], schema=result_schema())
         sink = pa.BufferOutputStream()
         pq.write_table(table, sink)
-        path = self._dir(reference) / _part_name(row["campaign"], row["config_hash"], row["method"], row["run"])
+        path = self._dir(reference) / _part_name(row["campaign"], row["config_hash"], row["method"], row["run"],
+                                                 reference=reference)
         atomic_write_bytes(path, sink.getvalue().to_pybytes())
         return path
 

@@ -7,9 +7,9 @@ of a non-central chi-square with two degrees of freedom.  The general short-term
 (full covariance with correlation, any mean) is eq. (1) itself and is provided by
 :func:`collision_probability`.  See ``design/paper-interpretation.md``, "Collision probability".
 
-Numerics live in ``_marcum`` (eq. 3, relative accuracy ~1e-13 down to 1e-300) and ``_general``
-(eq. 1, relative accuracy ~1e-10); :func:`_pc_isotropic_scalar` is a Numba kernel for eq. (3)
-used by the guidance loop.
+Numerics live in Numba kernels: ``_marcum`` (eq. 3, relative accuracy ~1e-13 down to 1e-300)
+and ``_general`` (eq. 1, relative accuracy ~1e-10 or better, measured against mpmath);
+:func:`_pc_isotropic_scalar` is the eq. (3) kernel as called by the guidance loop.
 """
 
 from __future__ import annotations
@@ -67,12 +67,14 @@ def collision_probability_isotropic(miss_distance, sigma_x, sigma_y, radius) -> 
     Eq. (3) integrates ``r exp(-(r^2 + rho^2) / 2 s^2) I_0(r rho / s^2) / s^2`` over
     ``0 <= r <= R0``, which is ``P = 1 - Q_1(rho / s, R0 / s)``
     ``= ncx2.cdf((R0/s)^2, df=2, nc=(rho/s)^2)``.  It is evaluated with Bessel series, a
-    Poisson-mixture series and a uniform large-argument expansion (``uavdaa.risk._marcum``);
-    the relative error is below ~2e-13 for all ``P >= 1e-300`` (``scipy.special.chndtr`` is
-    wrong by orders of magnitude below ~1e-60).  Degenerate inputs: ``radius == 0 -> 0``,
+    Poisson-mixture series and a uniform large-argument expansion (``uavdaa.risk._marcum``, a
+    Numba kernel, parallel over large batches); the relative error is below ~2e-13 for all
+    ``P >= 1e-300`` (``scipy.special.chndtr`` is wrong by orders of magnitude below ~1e-60), and
+    the cost per element is bounded.  Degenerate inputs: ``radius == 0 -> 0``,
     ``radius == inf -> 1``; ``s == 0`` gives the limit indicator ``1`` if ``rho < R0``, ``0`` if
     ``rho > R0`` and ``0.5`` if ``rho == R0`` (the limit of ``P`` as ``s -> 0`` on the circle);
-    NaN in any argument gives NaN.
+    ``miss_distance == inf`` gives 0 (NaN if ``radius`` is also inf); NaN in any argument gives
+    NaN.
 
     Examples
     --------
@@ -124,12 +126,16 @@ def collision_probability(mean, cov, radius) -> np.ndarray:
     This is eq. (1) with the Gaussian density of eq. (2) generalised to a full covariance, i.e.
     the short-term-encounter collision probability of conjunction analysis (Foster 1992; Alfano
     2005; NASA CARA ``Pc2D_Foster`` / ``PcCircle``).  Eq. (3) is the special case
-    ``cov = sigma_x sigma_y I``.  The method (``uavdaa.risk._general``): principal axes with an
-    error-free determinant, reduction to an exact 1-D integral along a well-chosen outer axis
-    with the chord probability in closed form, and composite Gauss-Legendre quadrature on the
-    support of the integrand.  Relative error against 40-digit quadrature is below 1e-9 on the
-    published CARA cases, deep tails to 1e-70, axis ratios to 1e5 and radii far larger than the
-    small axis.
+    ``cov = sigma_x sigma_y I``.  The method (``uavdaa.risk._general``, a compiled Numba kernel,
+    parallel over large batches): principal axes with an error-free determinant; the exact 1-D
+    integral over the minor axis of the outer Gaussian times the chord probability along the
+    major axis (closed form, free of cancellation, in log-scaled form for deep tails); adaptive
+    Gauss-Kronrod quadrature on panels placed at the mode and level points of the log-concave
+    marginal.  Relative error against independent 40-digit mpmath quadrature, measured
+    (``tests/data/pc_mpmath_reference.json``): below 1e-10 on the published CARA cases, deep tails
+    to 1e-70, axis ratios to 1e5, radii to 1e5 small sigmas and correlations to 0.99999; it
+    stays near the conditioning of the problem (~1e-13 for ordinary cases) down to ~1e-300,
+    below which results underflow to 0.
 
     Degenerate input: ``radius == 0 -> 0``, ``radius == inf -> 1``; rank-1 covariance -> the
     probability of the chord cut from the line of the Gaussian; rank 0 -> indicator of
@@ -141,7 +147,7 @@ def collision_probability(mean, cov, radius) -> np.ndarray:
     >>> round(float(collision_probability([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]], 1.0)), 12)
     0.393469340287
     >>> collision_probability([[0.0, 2.0], [0.0, 0.5]], [[4.0, 0.0], [0.0, 0.0]], 1.0)
-    array([0.        , 0.30780452])
+    array([0.        , 0.33499446])
     """
     mean = np.asarray(mean, dtype=np.float64)
     cov = np.asarray(cov, dtype=np.float64)

@@ -219,7 +219,9 @@ def _parameters(d, path="parameters"):
     p = Parameters(
         R0=R0,
         separation=sep,
-        nmac_radius=_number(d.get("nmac_radius", 500 * FT), f"{path}.nmac_radius", positive=True),
+        # default: the manned-aircraft NMAC (500 ft) under the field presets, else half of R0
+        nmac_radius=_number(d.get("nmac_radius", 500 * FT if sep in ("well_clear", "nmac") else 0.5 * R0), f"{path}.nmac_radius",
+                            positive=True, maximum=1e6),
         dt=_number(d.get("dt", 0.1), f"{path}.dt", positive=True, maximum=1e4, minimum_positive=1e-6),
         K=_number(d.get("K", 1.0), f"{path}.K", positive=True, maximum=1e3),
         recognition_range_intruder=_number(d.get("recognition_range_intruder", 250.0), f"{path}.recognition_range_intruder", positive=True),
@@ -377,11 +379,15 @@ def _scenario_from_dict(d):
             for o in obstacles:
                 if point_in_polygon(pt, o.vertices):
                     _fail(f"vehicles[{i}].{key}", f"{pt.tolist()} is inside obstacle '{o.name}'")
-    for i in range(len(vehicles)):
-        for j in range(i):
-            a, b = vehicles[i], vehicles[j]
-            if a.guidance != "scripted" and b.guidance != "scripted" and np.array_equal(a.start, b.start):
-                _fail(f"vehicles[{i}].start", f"same start as vehicles[{j}] ('{b.id}')")
+    seen = {}
+    for i, v in enumerate(vehicles):
+        if v.guidance == "scripted":
+            continue
+        key = (float(v.start[0]), float(v.start[1]))
+        if key in seen:
+            j = seen[key]
+            _fail(f"vehicles[{i}].start", f"same start as vehicles[{j}] ('{vehicles[j].id}')")
+        seen[key] = i
     return Scenario(name=name, vehicles=vehicles, obstacles=obstacles, parameters=params, about=about,
                     origin_lonlat=origin, raw=copy.deepcopy(d))
 

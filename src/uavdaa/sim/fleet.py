@@ -37,12 +37,21 @@ import numpy as np
 
 from uavdaa.geometry.angles import wrap_scalar
 from uavdaa.geometry.polygon import signed_distance_kernel
-from uavdaa.guidance._kernel import (CFG_DT, CFG_K, CFG_R0, CFG_RC, CFG_RMAX, CFG_SIZE, RESOLVING, dgc_decide,
-                                     packed_recognised)
+from uavdaa.guidance._kernel import (
+    CFG_DT,
+    CFG_K,
+    CFG_R0,
+    CFG_RC,
+    CFG_RMAX,
+    CFG_SIZE,
+    RESOLVING,
+    dgc_decide,
+    packed_recognised,
+)
 from uavdaa.sim.result import SimResult
 from uavdaa.sim.spatial import grid_min_pair_below, grid_neighbours
 
-__all__ = ["FleetStepper", "simulate_fleet", "simulate_batch", "fleet_supported"]
+__all__ = ["FleetStepper", "fleet_supported", "simulate_batch", "simulate_fleet"]
 
 # vehicle codes
 LAW_DGC, LAW_STRAIGHT = 0, 1
@@ -85,14 +94,11 @@ def _metrics_at(k, pos, active, poly_x, poly_y, poly_off, A, own_dobs, own_dveh,
             for j in range(J):
                 sd = signed_distance_kernel(pos[i, 0], pos[i, 1], poly_x[poly_off[j]:poly_off[j + 1]],
                                             poly_y[poly_off[j]:poly_off[j + 1]])
-                if sd < A[A_FLEET_OBS]:
-                    A[A_FLEET_OBS] = sd
+                A[A_FLEET_OBS] = min(A[A_FLEET_OBS], sd)
                 if i == 0:
                     own_dobs[j] = sd
-                    if sd < A[A_OWN_OBS]:
-                        A[A_OWN_OBS] = sd
-                    if sd < own_sep:
-                        own_sep = sd
+                    A[A_OWN_OBS] = min(A[A_OWN_OBS], sd)
+                    own_sep = min(own_sep, sd)
     # fleet minimum between vehicles
     if dense:
         for i in range(n):
@@ -101,12 +107,10 @@ def _metrics_at(k, pos, active, poly_x, poly_y, poly_off, A, own_dobs, own_dveh,
             for j in range(i + 1, n):
                 if active[j]:
                     d = math.hypot(pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1])
-                    if d < A[A_FLEET_VEH]:
-                        A[A_FLEET_VEH] = d
+                    A[A_FLEET_VEH] = min(A[A_FLEET_VEH], d)
     else:
         d = grid_min_pair_below(pos[:, 0].copy(), pos[:, 1].copy(), active, pair_h, A[A_FLEET_VEH])
-        if d < A[A_FLEET_VEH]:
-            A[A_FLEET_VEH] = d
+        A[A_FLEET_VEH] = min(A[A_FLEET_VEH], d)
     for j in range(n):
         own_dveh[j] = np.nan
     if own_active:
@@ -114,10 +118,8 @@ def _metrics_at(k, pos, active, poly_x, poly_y, poly_off, A, own_dobs, own_dveh,
             if active[j]:
                 d = math.hypot(pos[0, 0] - pos[j, 0], pos[0, 1] - pos[j, 1])
                 own_dveh[j] = d
-                if d < A[A_OWN_VEH]:
-                    A[A_OWN_VEH] = d
-                if d < own_sep:
-                    own_sep = d
+                A[A_OWN_VEH] = min(A[A_OWN_VEH], d)
+                own_sep = min(own_sep, d)
         if A[A_HAS_PREV] > 0.0:
             A[A_PATH] += math.hypot(pos[0, 0] - A[A_PREV_X], pos[0, 1] - A[A_PREV_Y])
         A[A_PREV_X] = pos[0, 0]
@@ -484,8 +486,8 @@ def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, s
         if not left:
             break
         keys, noise, last = _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row,
-                                  cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off,
-                                  poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng)
+                                  cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y,
+                                  poly_off, poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng)
         k += 1
     return k, keys, noise, last
 
@@ -585,15 +587,16 @@ class _Packed:
         self.sensing = sensing
         self.mode = DENSE if sensing == "dense" else SPARSE
         b = 0.0 if fcode == FILTER_NONE else 1.0 - alpha
-        keep = int(math.ceil(math.log(KEEP_CORRELATION) / math.log(b))) if 0.0 < b < 1.0 else 0
+        keep = math.ceil(math.log(KEEP_CORRELATION) / math.log(b)) if 0.0 < b < 1.0 else 0
         s2 = np.float64(p.sensor.sigma) ** 2
         sig_iso = float(np.sqrt(np.sqrt(np.clip(s2, 0, None) * np.clip(s2, 0, None))))
-        rc = float(max([cfgs[i, CFG_RC] for i in range(n) if self.law[i] == LAW_DGC] or [p.recognition_range_intruder]))
+        ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] == LAW_DGC]
+        rc = float(max(ranges or [p.recognition_range_intruder]))
         P = np.zeros(P_SIZE)
         P[P_DT] = dt
         P[P_R0] = p.R0
         P[P_CAPTURE] = p.capture_radius
-        P[P_STEPS] = int(math.ceil(p.time_limit / dt - 1e-9))
+        P[P_STEPS] = math.ceil(p.time_limit / dt - 1e-9)  # as engine.simulate
         P[P_RMAX] = float(p.turn_rate_limit) if p.turn_rate_limit is not None else 0.0
         P[P_SIGMA] = p.sensor.sigma
         P[P_VSIGMA] = p.sensor.velocity_sigma
@@ -629,6 +632,7 @@ class FleetStepper:
                  sensing="auto"):
         from uavdaa.scenario.io import load_scenario
 
+        _guard_cache()
         sc = load_scenario(scenario)
         self._pk = pk = _Packed(sc, method, law_overrides, filter, sensing)
         self.scenario = sc
@@ -691,36 +695,47 @@ class FleetStepper:
         t0 = _time.perf_counter()
         self._keys, self._noise, self._last = _step(
             self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active, pk.law, pk.sees,
-            pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at, self.decisions, self.u,
-            self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv,
-            self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng)
+            pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at,
+            self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel,
+            self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng)
         self.wall_time += _time.perf_counter() - t0
         self.k += 1
         return self
 
-    def run(self, *, record=False, progress=None) -> SimResult:
-        """Fly to the end; ``record`` keeps every step's state (else only the final one)."""
+    def run(self, *, record=False, record_every=1, progress=None) -> SimResult:
+        """Fly to the end and return the `SimResult`.
+
+        ``record`` keeps the state every ``record_every`` steps and at the end (else only the final
+        state; memory grows as recorded steps x vehicles). ``progress(k, steps_max)`` is called
+        after every step. Without either the whole flight is one compiled call.
+        """
         pk = self._pk
+        every = int(record_every)
+        if every < 1:
+            raise ValueError(f"record_every: must be a positive integer, got {record_every!r}")
         if not record and progress is None:
             t0 = _time.perf_counter()
             self.k, self._keys, self._noise, self._last = _run(
                 self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active,
                 pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
-                self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc,
-                self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs,
-                self.own_dveh, self.rng)
+                self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off,
+                pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last,
+                self.own_dobs, self.own_dveh, self.rng)
             self.wall_time += _time.perf_counter() - t0
             return self.result()
         hist = None
         if record:
-            hist = {"pos": [], "head": [], "cmd": [], "dobs": [], "dveh": []}
+            hist = {"k": [], "pos": [], "head": [], "cmd": {}, "dobs": [], "dveh": []}
             self._snapshot(hist, None)
         while not self.done:
             before = self.active.copy()
+            k = self.k
             self.step()
             if record:
-                hist["cmd"].append(np.where(before, self.u, np.nan))
-                self._snapshot(hist, before)
+                if k % every == 0:
+                    hist["cmd"][k] = np.where(before, self.u, np.nan)
+                if self.k % every == 0 or self.done:
+                    self._snapshot(hist, before)
             if progress is not None:
                 progress(self.k, pk.steps_max)
         return self.result(hist)
@@ -728,6 +743,7 @@ class FleetStepper:
     def _snapshot(self, hist, before):
         # the state at step k, as engine.simulate's metrics_at records it (before that step's arrivals)
         act = self.active.copy() if before is None else before
+        hist["k"].append(self.k)
         hist["pos"].append(np.where(act[:, None], self.pos, np.nan))
         hist["head"].append(np.where(act, self.heading, np.nan))
         hist["dobs"].append(self.own_dobs.copy())
@@ -792,10 +808,11 @@ class FleetStepper:
         if hist is not None:
             pos = np.array(hist["pos"])
             head = np.array(hist["head"])
-            cmd = np.array(hist["cmd"] + [np.full(n, np.nan)])
+            nan = np.full(n, np.nan)
+            cmd = np.array([hist["cmd"].get(k, nan) for k in hist["k"]])
             dobs = np.array(hist["dobs"]).reshape(len(hist["dobs"]), len(pk.polys))
             dveh = np.array(hist["dveh"])
-            times = np.arange(len(pos)) * dt
+            times = np.array(hist["k"]) * dt
         else:
             act = self.active
             pos = np.where(act[:, None], self.pos, np.nan)[None]
@@ -821,17 +838,25 @@ class FleetStepper:
 
 
 def simulate_fleet(scenario, *, seed=0, rng=None, method=None, law_overrides=None, filter=None, sensing="auto",
-                   record=False, progress=None) -> SimResult:
+                   record=False, record_every=1, progress=None) -> SimResult:
     """Fly a scenario with the fast fleet stepper and return a `SimResult` with its metrics.
 
     The drop-in for `uavdaa.sim.simulate` on fleets where every vehicle flies 'dgc' or
     'straight' (see `fleet_supported`); ``res.metrics()`` has the same keys. With the default
     ``record=False`` the arrays hold only the final state and there are no decision records;
-    ``record=True`` keeps positions, headings, commands and the ownship's distances at every step
-    (memory grows as steps x vehicles).
+    ``record=True`` keeps positions, headings, commands and the ownship's distances every
+    ``record_every`` steps and at the end (memory grows as recorded steps x vehicles: for a figure of
+    a 1000-UAV ring, ``record_every=10``).
+
+    Examples
+    --------
+    >>> from uavdaa.sim.fleet import simulate_fleet
+    >>> m = simulate_fleet("ring:5", seed=0).metrics()   # == uavdaa.sim.simulate("ring:5", seed=0).metrics()
+    >>> m["fleet_arrived"], m["vehicles"]
+    (True, 5)
     """
     return FleetStepper(scenario, seed=seed, rng=rng, method=method, law_overrides=law_overrides, filter=filter,
-                        sensing=sensing).run(record=record, progress=progress)
+                        sensing=sensing).run(record=record, record_every=record_every, progress=progress)
 
 
 _WARM = [False]
@@ -880,7 +905,7 @@ def simulate_batch(scenarios, *, seeds=0, processes=1, method=None, law_override
     seeds = list(seeds)
     if len(seeds) != len(scs):
         raise ValueError(f"seeds: {len(seeds)} seeds for {len(scs)} scenarios")
-    kw = dict(method=method, law_overrides=law_overrides, filter=filter, sensing=sensing)
+    kw = {"method": method, "law_overrides": law_overrides, "filter": filter, "sensing": sensing}
     items = list(zip(scs, seeds))
     warm_up()
     processes = max(1, min(int(processes), len(items)))
@@ -922,9 +947,16 @@ def _dependency_stamp() -> str:
     return h.hexdigest()
 
 
+_GUARDED = [False]
+
+
 def _guard_cache():
+    """Once per process, before the first call of a cached kernel (not at import)."""
     import os
 
+    if _GUARDED[0]:
+        return
+    _GUARDED[0] = True
     try:
         stamp = _dependency_stamp()
         path = os.path.join(_step._cache.cache_path, "fleet.dependencies")
@@ -937,8 +969,5 @@ def _guard_cache():
                 d._cache.flush()
             with open(path, "w") as f:
                 f.write(stamp + "\n")
-    except Exception:  # noqa: BLE001 - a cache we cannot stamp is only a cache
+    except Exception:  # noqa: BLE001, S110 - a cache we cannot stamp is only a cache
         pass
-
-
-_guard_cache()

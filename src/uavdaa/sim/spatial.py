@@ -149,8 +149,7 @@ def grid_min_pair(x, y, mask, h):
                     if j <= i:
                         continue
                     d = math.hypot(px - x[j], py - y[j])
-                    if d < best:
-                        best = d
+                    best = min(best, d)
     if best > h:
         return np.inf
     return best
