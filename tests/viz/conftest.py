@@ -1,7 +1,7 @@
 """A small results folder for the report's tests, built once per session with the project's own APIs.
 
 - campaign ``ring3``: 3 intruder-ring runs of the ``paper`` scenario flown by DGC (plus the unequipped
-  ``straight`` reference runs in .reference/); replays stored for runs 0 and 1, none for run 2;
+  ``straight`` reference runs in .reference/); replays kept for runs 0 and 1, removed for run 2;
 - campaign ``headon``: the built-in ``head-on`` scenario flown twice by DGC, no replay (its rows get a
   ``uavdaa run`` command line);
 - table2.json (Table 2 of the ring3 rows), risk_ratios.json, and figures/fig5-dgc.png (plot_run).
@@ -31,6 +31,11 @@ def results_dir(tmp_path_factory):
                                keep_results=True)
     headon = repeat_campaign("head-on", 2, methods=("dgc",), name="headon", seed=3, reference=None)
     run = run_campaigns([ring, headon], out, workers=1, progress=False)
+    # campaigns store a replay of every run; keep two, so that runs without one are covered too
+    import shutil
+
+    replay_path(out, "ring3", "dgc", 2).unlink()
+    shutil.rmtree(replay_path(out, "headon", "dgc", 0).parent)
     for (campaign, method, k), res in run.sim_results.items():
         if campaign == "ring3" and method == "dgc" and k in (0, 1):
             save_replay(replay_path(out, campaign, method, k), replay_data(res))

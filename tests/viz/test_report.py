@@ -94,7 +94,7 @@ def test_the_runs_table_holds_every_parquet_row(results_dir, data):
 def test_the_replays_are_embedded_as_gzip_bytes(results_dir, scan, data):
     from uavdaa.viz.replay import load_replay
 
-    files = sorted((results_dir / "replays").rglob("*.json.gz"))
+    files = sorted((results_dir / "_replays").rglob("*.json.gz"))
     assert len(files) == 2 and len(data["replays"]) == 2
     for f in files:
         key = f"{f.parent.name}/dgc/{int(f.name.split('-')[1].split('.')[0])}"
@@ -159,7 +159,7 @@ def test_the_trajectory_svg_is_valid_and_draws_the_replay(results_dir, report_pa
     root = ET.parse(svg).getroot()
     ns = "{http://www.w3.org/2000/svg}"
     assert root.tag == f"{ns}svg"
-    d = load_replay(results_dir / "replays" / "ring3" / "dgc-00000.json.gz")
+    d = load_replay(results_dir / "_replays" / "ring3" / "dgc-00000.json.gz")
     assert len(root.findall(f".//{ns}polygon")) == len(d["obstacles"])
     assert len(root.findall(f".//{ns}polyline")) >= len(d["vehicles"])
     assert "ring3 run 0" in root.find(f"{ns}text").text

@@ -106,9 +106,6 @@ def main(args):
         atomic_write_text(sdir / "summary.md", campaign_markdown(s, title=f"Campaign {camp.name}", about=camp.about))
     except OSError as e:
         raise UserError(f"{sdir}: cannot write the summary: {e.strerror or e}") from None
-    from uavdaa.viz.report import write_report
-
-    report = write_report(args.out)
     if args.json:
         print(json.dumps(s))
         return 0
@@ -125,7 +122,8 @@ def main(args):
         if r["event"] in ("loss_of_separation", "nmac"):
             print(f"  risk ratio {r['method'].upper()} {r['event']}: {_n(r['risk_ratio'], 3)} "
                   f"[{_n(r['ci_low'], 3)}, {_n(r['ci_high'], 3)}] (induced {r['induced']}, resolved {r['resolved']})")
-    print(f"  results: {Path(args.out) / 'results'}; summary: {sdir / 'summary.md'}; report: {report}")
+    print(f"  results: {Path(args.out) / 'results'}; summary: {sdir / 'summary.md'}; "
+          f"the HTML report: uavdaa report {args.out}")
     return 0
 
 

@@ -61,11 +61,18 @@ def replay_data(result, *, every: int = 5) -> dict:
     }
 
 
+REPLAYS_DIR = "_replays"
+
+
 def replay_path(out_dir, campaign: str, method: str, run: int):
-    """Where a campaign keeps the replay of one run: DIR/replays/<campaign>/<method>-<run>.json.gz."""
+    """Where a campaign keeps the replay of one run: DIR/_replays/<campaign>/<method>-<run>.json.gz.
+
+    The leading underscore keeps the folder out of a Parquet dataset read over DIR (pyarrow, DuckDB
+    and polars skip files and folders whose names start with '_' or '.').
+    """
     from pathlib import Path
 
-    return Path(out_dir) / "replays" / campaign / f"{method}-{int(run):05d}.json.gz"
+    return Path(out_dir) / REPLAYS_DIR / campaign / f"{method}-{int(run):05d}.json.gz"
 
 
 def save_replay(path, data: dict) -> None:

@@ -12,7 +12,7 @@
 - a table of every run (the Parquet rows of ``DIR/results``, and on request the unequipped reference runs
   of ``DIR/.reference``) that sorts by any column and filters by campaign, method, status and an
   expression such as ``min_separation_m < 50 and arrived == true``;
-- a replay player for every run with a stored replay (``DIR/replays/<campaign>/<method>-<run>.json.gz``,
+- a replay player for every run with a stored replay (``DIR/_replays/<campaign>/<method>-<run>.json.gz``,
   see `uavdaa.viz.replay`): trajectories over the obstacles, a time slider, and at the cursor's time the
   ownship's estimate of each intruder (2-sigma circle), Rp, the blocked heading arcs, the chosen edge and
   the object that defines it. Runs without a replay show the ``uavdaa run`` command line that flies them
@@ -35,6 +35,8 @@ import math
 import platform
 import re
 from pathlib import Path
+
+from uavdaa.viz.replay import REPLAYS_DIR
 
 REPORT_NAME = "report.html"
 # Replays beyond this many gzip bytes in total are not embedded (the row says where the file is).
@@ -198,7 +200,7 @@ def _read_parts_one_by_one(folder: Path, notes: list, first_error):
 
 def find_replays(out_dir) -> dict:
     """Stored replays of a results folder: {(campaign, method, run): path}."""
-    root = Path(out_dir) / "replays"
+    root = Path(out_dir) / REPLAYS_DIR
     out = {}
     if not root.is_dir():
         return out
@@ -1080,7 +1082,7 @@ def write_report(out_dir, *, title=None, figures: bool = True, log=None,
     FileNotFoundError
         ``out_dir`` is not a folder.
     ValueError
-        ``out_dir`` holds nothing of a results folder (no results/, replays/, table2.json, summary.json,
+        ``out_dir`` holds nothing of a results folder (no results/, _replays/, table2.json, summary.json,
         risk_ratios.json or figures).
     """
     from uavdaa.experiments.store import atomic_write_text
@@ -1088,10 +1090,10 @@ def write_report(out_dir, *, title=None, figures: bool = True, log=None,
     out_dir = Path(out_dir)
     if not out_dir.is_dir():
         raise FileNotFoundError(f"{out_dir}: no such folder")
-    markers = ("results", "replays", ".reference", "_summary", "figures", "table2.json", "summary.json",
+    markers = ("results", REPLAYS_DIR, ".reference", "_summary", "figures", "table2.json", "summary.json",
                "risk_ratios.json")
     if not any((out_dir / m).exists() for m in markers) and not any(out_dir.glob("*.png")):
-        raise ValueError(f"{out_dir}: not a results folder (no results/, replays/, summary.json or table2.json)")
+        raise ValueError(f"{out_dir}: not a results folder (no results/, _replays/, summary.json or table2.json)")
     traj = {}
     if figures:
         replays = find_replays(out_dir)
