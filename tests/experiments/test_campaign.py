@@ -134,3 +134,18 @@ def test_straight_reference_does_not_depend_on_the_seed():
     # a fleet whose other vehicles sense: not seed-free
     f = repeat_campaign("ring:3", 1, methods=("dgc",))
     assert _seed_free_key([t for t in f.tasks() if t["method"] == "straight"][0]) is None
+
+
+def test_every_law_runs_in_a_campaign_with_replays(tmp_path):
+    """A campaign stores a replay for each run whatever the law (only DGC's records are drawn)."""
+    from uavdaa.experiments.campaign import repeat_campaign, run_campaigns
+    from uavdaa.guidance.registry import available_laws
+    from uavdaa.viz.replay import load_replay, replay_path
+
+    laws = [m for m in available_laws() if m != "pso"]  # pso is slow to plan; covered by its own tests
+    c = repeat_campaign("head-on", 1, methods=tuple(laws), name="laws", seed=1, reference=None)
+    run = run_campaigns([c], tmp_path, workers=1, progress=False)
+    assert run.failed == 0, run.results[["method", "error"]]
+    for m in laws:
+        d = load_replay(replay_path(tmp_path, "laws", m, 0))
+        assert d["method"] == m and d["frames"]

@@ -27,7 +27,10 @@ def replay_data(result, *, every: int = 5) -> dict:
     idx = np.arange(0, result.positions.shape[0], max(1, int(every)))
     if idx[-1] != result.positions.shape[0] - 1:
         idx = np.append(idx, result.positions.shape[0] - 1)
-    recs = {round(float(r.time) / result.dt): r for r in result.records if hasattr(r, "status")}
+    from uavdaa.guidance.dgc import DGCRecord
+
+    # the DGC law's explanations; other laws' records are not drawn
+    recs = {round(float(r.time) / result.dt): r for r in result.records if isinstance(r, DGCRecord)}
     frames = []
     for k in idx:
         f = {
