@@ -364,7 +364,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
 
         for m, r in sims.items():
             p = figdir / f"fig5-{m}.png"
-            plot_run(r, p, title=f"(a) Trajectories: {m.upper()}")
+            plot_run(r, p, title=f"(a) Trajectories: {m.upper()}", svg=True)
             figures[f"fig5-{m}"] = str(p.relative_to(out))
         if sims:
             p = figdir / "fig5-overlay.png"
@@ -379,7 +379,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
 
         r = run.sim_results[("fig8", "dgc", 0)]
         p = figdir / "fig8-ring9.png"
-        plot_run(r, p)
+        plot_run(r, p, svg=True)
         figures["fig8"] = str(p.relative_to(out))
         sections["fig8"] = {"ours": fig8_table(r), "paper": {
             "claim": "9 UAVs on the ring all reach their opposite points; all 36 pairwise distances stay above R0."}}

@@ -14,9 +14,11 @@ def _methods(df):
 
 
 def _save(fig, path):
+    """PNG for the report and an SVG beside it for papers, both written atomically."""
     if path is not None:
-        fig.savefig(path, dpi=130)
-        _plt().close(fig)
+        from uavdaa.viz.figures import save_figure
+
+        save_figure(fig, path, svg=True)
     return fig
 
 

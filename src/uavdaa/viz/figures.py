@@ -22,10 +22,11 @@ def draw_obstacles(ax, scenario, *, R0=None):
         ax.text(c[0], c[1], o.name, ha="center", va="center", fontsize=7, color="0.2", zorder=2)
 
 
-def plot_run(result, path=None, *, title=None, straight=True):
+def plot_run(result, path=None, *, title=None, straight=True, svg=False):
     """Fig. 5 for a single run (trajectories, heading, distances) or Fig. 8 for a fleet.
 
-    Returns the matplotlib Figure; writes it to ``path`` (PNG, SVG or PDF by extension) if given.
+    Returns the matplotlib Figure; writes it to ``path`` (PNG, SVG or PDF by extension) if given, and
+    with ``svg=True`` an SVG copy beside a PNG, for papers.
     """
     plt = _plt()
     sc = result.scenario
@@ -92,12 +93,15 @@ def plot_run(result, path=None, *, title=None, straight=True):
         ax.set_title("(c) Distance to obstacles and intruders")
     fig.tight_layout()
     if path is not None:
-        save_figure(fig, path)
+        save_figure(fig, path, svg=svg)
     return fig
 
 
-def save_figure(fig, path, *, dpi=130):
-    """Write a figure atomically (temporary file and rename), format from the extension."""
+def save_figure(fig, path, *, dpi=130, svg=False):
+    """Write a figure atomically (temporary file and rename), format from the extension.
+
+    With ``svg=True`` and a raster ``path``, an SVG of the same figure is written beside it.
+    """
     import io
     from pathlib import Path
 
@@ -107,5 +111,9 @@ def save_figure(fig, path, *, dpi=130):
     buf = io.BytesIO()
     fmt = Path(path).suffix.lstrip(".").lower() or "png"
     fig.savefig(buf, format=fmt, dpi=dpi)
+    if svg and fmt != "svg":
+        vec = io.BytesIO()
+        fig.savefig(vec, format="svg")
+        atomic_write_bytes(Path(path).with_suffix(".svg"), vec.getvalue())
     plt.close(fig)
     atomic_write_bytes(path, buf.getvalue())
