@@ -33,7 +33,7 @@ import mpmath as mp
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from mp_oracle import disc_p_checked, disc_p_polar, marcum_p  # noqa: E402
+from mp_oracle import disc_p_checked, disc_p_polar, marcum_p
 
 DATA = pathlib.Path(__file__).parents[1] / "data"
 OUT = DATA / "pc_mpmath_reference.json"
@@ -109,7 +109,7 @@ def _draw(rng, category):
         cov = _cov(s1, s2, ang)
         dist = rng.uniform(0, 3) * (R + s1)
         mean = [dist * np.cos(th), dist * np.sin(th)]
-    return dict(category=category, mean=mean, cov=cov, radius=R)
+    return {"category": category, "mean": mean, "cov": cov, "radius": R}
 
 
 def _reference(case, polar_check=False):
@@ -118,7 +118,7 @@ def _reference(case, polar_check=False):
         p, rel = disc_p_checked(case["mean"], case["cov"], case["radius"], n_uniform=96)
     if rel > mp.mpf("1e-20"):
         return None
-    out = dict(case, p=mp.nstr(p, 25), ts_gl_rel=float(rel))
+    out = {**case, "p": mp.nstr(p, 25), "ts_gl_rel": float(rel)}
     if polar_check:
         pp = disc_p_polar(case["mean"], case["cov"], case["radius"])
         out["polar_rel"] = float(abs(pp - p) / p)
@@ -134,7 +134,7 @@ def published_cases():
             hbr = float(hbr)
             if not 0 < pc < 1:
                 continue
-            ref = _reference(dict(category="published", mean=mean, cov=cov, radius=hbr))
+            ref = _reference({"category": "published", "mean": mean, "cov": cov, "radius": hbr})
             ref["name"] = case["name"]
             ref["cara"] = pc
             out.append(ref)
@@ -168,7 +168,7 @@ def isotropic_cases():
             p = marcum_p(a, b)
             if p < mp.mpf("1e-300"):
                 continue
-            out.append(dict(a=a, b=b, p=mp.nstr(p, 25)))
+            out.append({"a": a, "b": b, "p": mp.nstr(p, 25)})
     return out
 
 

@@ -21,6 +21,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import mpmath as mp
 
 DPS = 40
@@ -145,7 +147,7 @@ def disc_p_checked(mean, cov, R, n_uniform=24):
         f = _integrand(mu, mv, s1, s2, R)
         pts = _pieces(mu, mv, s1, s2, R, n_uniform)
         # mp.quad stops on an *absolute* error below 2^-prec: scale the integrand to O(1).
-        mids = [(a + b) / 2 for a, b in zip(pts[:-1], pts[1:])]
+        mids = [(a + b) / 2 for a, b in itertools.pairwise(pts)]
         scale = max(f(t) for t in pts + mids)
         if scale == 0:
             return mp.mpf(0), mp.mpf(0)

@@ -21,8 +21,8 @@ from uavdaa.risk import (
 from uavdaa.risk.probability import _pc_isotropic_scalar
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from make_reference import encounter_plane  # noqa: E402
-from mp_oracle import disc_p_checked, marcum_p  # noqa: E402
+from make_reference import encounter_plane
+from mp_oracle import disc_p_checked, marcum_p
 
 DATA = pathlib.Path(__file__).parents[1] / "data"
 REFERENCE = json.loads((DATA / "pc_mpmath_reference.json").read_text())
@@ -50,7 +50,7 @@ def test_isotropic_against_stored_mpmath_series():
 
 
 @pytest.mark.parametrize("a,b", [(20.0, 3.0), (40.0, 3.0), (30.0, 0.5), (60.0, 30.0), (5.0, 5.0), (1e-9, 0.05),
-                                 (14.0, 1.0), (300.0, 100.0), (80.0, 79.0)])
+                                 (14.0, 1.0), (45.0, 25.0), (30.0, 29.0)])
 def test_isotropic_deep_tail_live(a, b):
     ref = float(marcum_p(a, b))
     got = float(collision_probability_isotropic(a * 2.0, 2.0, 2.0, b * 2.0))

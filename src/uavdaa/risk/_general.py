@@ -131,7 +131,9 @@ def chord_factor(h, m1, s1):
         q = (m1 + h) / s1
         # Q(q) / Q(p) <= exp(-(q^2 - p^2)/2) = exp(-2 w c): drop Q(q) when below 1e-17.
         far = 2.0 * w * c < 39.0
-        if p < 5.0:
+        if p < 26.0:
+            # Q(p) >= 1e-150: no underflow, and the outer factor exp(-(z^2/2 - e0)) stays
+            # below exp(p^2/2) (z^2 + p^2 >= d_min^2 >= 2 e0), so no exponent offset is needed.
             mb = math.erfc(p * _INV_SQRT2)
             if far:
                 mb -= math.erfc(q * _INV_SQRT2)
@@ -310,47 +312,58 @@ def _log_marginal(y, m2, inv_s2, R, m1, s1):
 @numba.njit(cache=True)
 def _mode(y0, y_lo, y_hi, m2, inv_s2, R, m1, s1):
     """Mode ``y*`` of the log-concave ``f`` on ``[y_lo, y_hi]``, ``log f(y*)`` and the width
-    ``1 / sqrt(-d^2 log f / dy^2)`` there (bracketed Newton)."""
+    ``1 / sqrt(-d^2 log f / dy^2)`` there (bracketed Newton; the best finite point is kept, so a
+    mode squeezed against ``h = 0`` at an end of the window is approached, not overshot)."""
     lo = y_lo
     hi = y_hi
     y = min(max(y0, lo), hi)
     logf, g1, g2 = _log_marginal(y, m2, inv_s2, R, m1, s1)
-    for _ in range(12):
+    best_y = y
+    best_logf = logf
+    best_g2 = g2
+    for _ in range(16):
         if g1 > 0.0:
             lo = y
         else:
             hi = y
-        if g2 < 0.0 and math.isfinite(g1):
+        if g2 < 0.0 and math.isfinite(g1) and math.isfinite(logf):
             y_new = y - g1 / g2
         else:
             y_new = 0.5 * (lo + hi)
-        if not (y_new >= lo and y_new <= hi):
+        if not (y_new > lo and y_new < hi):
             y_new = 0.5 * (lo + hi)
         step = y_new - y
         if step == 0.0:
             break
         y = y_new
         logf, g1, g2 = _log_marginal(y, m2, inv_s2, R, m1, s1)
+        if logf > best_logf or not math.isfinite(best_logf):
+            best_y = y
+            best_logf = logf
+            best_g2 = g2
         # A hundredth of the width is ample for placing the panels.
         if g2 < 0.0 and abs(step) * math.sqrt(-g2) < 1e-2:
             break
-    width = 1.0 / math.sqrt(-g2) if g2 < 0.0 else hi - lo
-    return y, logf, width
+    if best_g2 < 0.0 and math.isfinite(best_g2):
+        width = 1.0 / math.sqrt(-best_g2)
+    else:
+        width = y_hi - y_lo
+    return best_y, best_logf, width
 
 
 @numba.njit(cache=True)
-def _level(target, y_in, y_out, y0, m2, inv_s2, R, m1, s1):
-    """``(y, found)``: the point between ``y_in`` (where ``log f > target``) and ``y_out`` where
-    ``log f`` falls to ``target``, to within 0.5 in ``log f`` (bracketed Newton; ``log f`` is
-    concave and monotone between the two).  ``found`` is False when ten steps did not get there
-    (a level squeezed against ``h = 0``, where ``log f ~ log h``)."""
+def _level(target, g_lo, g_hi, y_in, y_out, y0, m2, inv_s2, R, m1, s1):
+    """``(y, found)``: a point between ``y_in`` (where ``log f > target``) and ``y_out`` with
+    ``g_lo <= log f(y) - target <= g_hi`` (bracketed Newton from ``y0``; ``log f`` is concave and
+    monotone between the two).  ``found`` is False when ten steps did not get there (a level
+    squeezed against ``h = 0``, where ``log f ~ log h``)."""
     a = y_in
     b = y_out
     y = y0
     for _ in range(10):
         logf, g1, _ = _log_marginal(y, m2, inv_s2, R, m1, s1)
         g = logf - target
-        if abs(g) < 0.5:
+        if g_lo <= g <= g_hi:
             return y, True
         if g > 0.0:
             a = y
@@ -413,22 +426,22 @@ def _quadrature(m1, m2, s1, s2, R, d2_lb, rtol, fac, pw, drop, work):
         near[side] = math.nan
         if abs(y_end - y_mode) <= 1e-3 * w:
             continue
-        logf_end = _log_marginal(y_end, m2, inv_s2, R, m1, s1)[0] if abs(y_end) < R else -math.inf
-        if logf_mode - logf_end <= _LEVEL_NEAR:
-            continue
+        # Gaussian-shaped f reaches the level at once from these guesses (sqrt(2 drop) widths).
         y0 = y_mode + sgn * 4.5 * w
         if not ((y0 - y_mode) * (y0 - y_end) < 0.0):
+            if abs(y_end) < R and logf_mode - _log_marginal(y_end, m2, inv_s2, R, m1, s1)[0] <= _LEVEL_NEAR + 1.5:
+                continue
             y0 = 0.5 * (y_mode + y_end)
-        y_near, found = _level(logf_mode - _LEVEL_NEAR, y_mode, y_end, y0, m2, inv_s2, R, m1, s1)
+        y_near, found = _level(logf_mode - _LEVEL_NEAR, -0.5, 0.5, y_mode, y_end, y0, m2, inv_s2, R, m1, s1)
         if not found:
             continue
         near[side] = y_near
-        if logf_mode - logf_end <= drop:
-            continue
         y0 = y_mode + 2.0 * (y_near - y_mode)
         if not ((y0 - y_near) * (y0 - y_end) < 0.0):
+            if abs(y_end) < R and logf_mode - _log_marginal(y_end, m2, inv_s2, R, m1, s1)[0] <= drop + 6.0:
+                continue  # the end is close enough: keep the whole tail
             y0 = 0.5 * (y_near + y_end)
-        y_far, found = _level(logf_mode - drop, y_near, y_end, y0, m2, inv_s2, R, m1, s1)
+        y_far, found = _level(logf_mode - drop, -0.5, 0.5, y_near, y_end, y0, m2, inv_s2, R, m1, s1)
         if not found:
             continue
         # Log-concavity bounds the mass beyond y_far by exp(-drop) / (1 - exp(-drop)) of the
@@ -466,7 +479,7 @@ def _quadrature(m1, m2, s1, s2, R, d2_lb, rtol, fac, pw, drop, work):
     nb = 0
     for k in range(3):
         yk = y_mode if k == 0 else near[k - 1]
-        if yk == yk and abs(yk) < R:
+        if not math.isnan(yk) and abs(yk) < R:
             xk = _edge_angle(yk, edge, R) if polar else yk - m2
             if xk > x_lo + 0.02 * width and xk < x_hi - 0.02 * width:
                 nb = _insert_sorted(bps, nb, xk)
@@ -561,7 +574,7 @@ def _disc_p_work(mx, my, cxx, cxy, cyy, R, rtol, fac, pw, drop, work):
     Validated input (symmetric positive semi-definite covariance up to rounding, ``R >= 0``);
     NaN anywhere gives NaN; ``R = inf`` -> 1; infinite mean -> 0; infinite covariance -> NaN.
     """
-    if mx != mx or my != my or R != R or cxx != cxx or cxy != cxy or cyy != cyy:
+    if math.isnan(mx) or math.isnan(my) or math.isnan(R) or math.isnan(cxx) or math.isnan(cxy) or math.isnan(cyy):
         return math.nan, 0
     if math.isinf(cxx) or math.isinf(cxy) or math.isinf(cyy):
         return math.nan, 0
@@ -571,6 +584,15 @@ def _disc_p_work(mx, my, cxx, cxy, cyy, R, rtol, fac, pw, drop, work):
         return 1.0, 0
     if math.isinf(mx) or math.isinf(my):
         return 0.0, 0
+    # The problem is scale-free: rescale by a power of two (exactly) to the larger of sigma1 and
+    # R, so that squares of lengths can neither overflow nor underflow.
+    k = math.ldexp(1.0, -math.frexp(max(math.sqrt(abs(cxx) + abs(cyy)), R))[1])
+    mx *= k
+    my *= k
+    R *= k
+    cxx = (cxx * k) * k
+    cxy = (cxy * k) * k
+    cyy = (cyy * k) * k
     half_tr = 0.5 * (cxx + cyy)
     rad = math.hypot(0.5 * (cxx - cyy), cxy)
     lam1 = half_tr + rad
@@ -604,6 +626,9 @@ def _disc_p_work(mx, my, cxx, cxy, cyy, R, rtol, fac, pw, drop, work):
     sphi = math.sin(phi)
     m1 = abs(cphi * mx + sphi * my)
     m2 = abs(-sphi * mx + cphi * my)
+    if 100.0 * s2 < 1e-15 * max(m2, R):
+        # The minor sigma is below the resolution of y about the line: the singular limit.
+        lam2 = 0.0
     if lam2 == 0.0:  # rank 1: the Gaussian lives on the line y = m2; probability of the chord
         if m2 >= R:
             return 0.0, 0

@@ -41,7 +41,7 @@ import numpy as np
 
 from uavdaa.risk._special import erfcx, i0e_large, i1e_large
 
-__all__ = ["complementary_marcum_q1", "marcum_p", "isotropic_p"]
+__all__ = ["complementary_marcum_q1", "isotropic_p", "marcum_p"]
 
 _SQRT2 = math.sqrt(2.0)
 _SQRT_PI = math.sqrt(math.pi)
@@ -86,7 +86,7 @@ def _branch_r1(a, b):
 @numba.njit(cache=True)
 def _miller_sums(x, zeta):
     """``(Ie_0(x), sum_{k>=1} zeta^k Ie_k(x))`` by Miller's backward recurrence (``x <= 20``)."""
-    n_start = int(math.ceil(x + 9.0 * math.sqrt(x) + 14.0))
+    n_start = math.ceil(x + 9.0 * math.sqrt(x) + 14.0)
     y_next = 0.0
     y_cur = 1.0
     horner = 0.0
@@ -201,7 +201,7 @@ def isotropic_p(rho, s, R):
     NaN in -> NaN; ``R = inf`` -> 1 (NaN if also ``rho = inf``); ``R = 0`` -> 0; ``rho = inf`` -> 0;
     ``s = 0`` -> indicator of ``rho < R`` (0.5 on the circle); ``s = inf`` -> 0.
     """
-    if rho != rho or s != s or R != R:
+    if math.isnan(rho) or math.isnan(s) or math.isnan(R):
         return math.nan
     if math.isinf(R):
         if math.isinf(rho):

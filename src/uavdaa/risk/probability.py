@@ -14,7 +14,6 @@ and ``_general`` (eq. 1, relative accuracy ~1e-10 or better, measured against mp
 
 from __future__ import annotations
 
-
 import numba
 import numpy as np
 
@@ -167,16 +166,17 @@ def collision_probability(mean, cov, radius) -> np.ndarray:
     Rf = np.broadcast_to(R, shape).ravel()
 
     finite_cov = np.isfinite(cxx) & np.isfinite(cxy) & np.isfinite(cyx) & np.isfinite(cyy)
-    scale = np.abs(cxx) + np.abs(cyy) + np.abs(cxy) + np.abs(cyx)
-    asym = np.abs(cxy - cyx) > 1e-9 * scale
-    if np.any(asym & finite_cov):
-        raise ValueError("cov must be symmetric (cov[..., 0, 1] == cov[..., 1, 0])")
-    c_off = 0.5 * (cxy + cyx)
-    bad_diag = (cxx < 0.0) | (cyy < 0.0)
-    lam_max = 0.5 * (cxx + cyy) + np.hypot(0.5 * (cxx - cyy), c_off)
-    with np.errstate(invalid="ignore"):
-        det = cxx * cyy - c_off * c_off
-    indefinite = bad_diag | (det < -1e-10 * lam_max * lam_max)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        scale = np.abs(cxx) + np.abs(cyy) + np.abs(cxy) + np.abs(cyx)
+        asym = np.abs(cxy - cyx) > 1e-9 * scale
+        if np.any(asym & finite_cov):
+            raise ValueError("cov must be symmetric (cov[..., 0, 1] == cov[..., 1, 0])")
+        c_off = 0.5 * cxy + 0.5 * cyx
+        bad_diag = (cxx < 0.0) | (cyy < 0.0)
+        # Scale-free determinant test: det / lam_max^2 >= -1e-10.
+        lam_max = 0.5 * cxx + 0.5 * cyy + np.hypot(0.5 * cxx - 0.5 * cyy, c_off)
+        det_rel = (cxx / lam_max) * (cyy / lam_max) - (c_off / lam_max) ** 2
+        indefinite = bad_diag | (det_rel < -1e-10)
     if np.any(indefinite & finite_cov):
         raise ValueError("cov must be positive semi-definite (it has a negative eigenvalue)")
 
