@@ -325,7 +325,7 @@ def warm_up(method: str, scenario: dict) -> None:
 # methods that ignore what the ownship senses: with them, and no other vehicle sensing ('sees: all'),
 # a flight does not depend on the seed
 SEED_FREE_METHODS = ("straight",)
-_SEED_FREE = {}  # (method, filter, scenario hash) -> metrics of the one flight in this process
+_SEED_FREE = {}  # (method, filter, scenario hash) -> (metrics, replay or None) of the one flight in this process
 
 
 def _seed_free_key(task):
@@ -363,26 +363,30 @@ def execute_task(task: dict) -> dict:
         row.setdefault("n_vehicles", len(sc.vehicles))
         row.setdefault("nmac_radius_m", p.nmac_radius)
         key = _seed_free_key(task)
-        if key is not None and key in _SEED_FREE:
-            m = dict(_SEED_FREE[key])  # the same flight: the straight ownship ignores the noise
+        replay = None
+        if key is not None and key in _SEED_FREE and (task["reference"] or _SEED_FREE[key][1] is not None):
+            m, replay = _SEED_FREE[key]  # the same flight: the straight ownship ignores the noise
+            m = dict(m)
         else:
             result = simulate(sc, method=task["method"], seed=task["seed"], filter=task.get("filter"))
             m = result.metrics()
+            if not task["reference"]:
+                # the replay of the run for the HTML report (a few kB gzipped)
+                import gzip
+
+                from uavdaa.viz.replay import replay_data
+
+                text = json.dumps(replay_data(result), separators=(",", ":"))
+                replay = gzip.compress(text.encode("utf-8"), mtime=0)
             if key is not None:
                 if len(_SEED_FREE) > 1000:
                     _SEED_FREE.clear()
-                _SEED_FREE[key] = dict(m)
+                _SEED_FREE[key] = (dict(m), replay)
         for k in ("method", "seed"):
             m.pop(k, None)
         row.update(m)
-        if result is not None and not task["reference"]:
-            # the replay of the run for the HTML report (a few kB gzipped)
-            import gzip
-
-            from uavdaa.viz.replay import replay_data
-
-            text = json.dumps(replay_data(result), separators=(",", ":"))
-            row["_replay"] = gzip.compress(text.encode("utf-8"), mtime=0)
+        if replay is not None and not task["reference"]:
+            row["_replay"] = replay
         row["status"] = "ok"
         row["error"] = None
     except Exception as e:  # noqa: BLE001 - a failed run is a row, the campaign goes on

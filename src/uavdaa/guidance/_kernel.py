@@ -280,7 +280,9 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
         ys = poly_y[poly_off[j]:poly_off[j + 1]]
         start, length, Rlo, Rhi, dist, inside = polygon_band(px, py, xs, ys, R0)
-        if not (dist < poly_rc[j]) and not inside:
+        # Table 1's R_RC,j = 3 r_j falls under R0 for an obstacle smaller than R0 / 3, which would then
+        # be seen only once separation is lost: the range is never taken below 2 R0
+        if not (dist < max(poly_rc[j], 2.0 * R0)) and not inside:
             continue
         o = N + j
         o_rec[o] = True
