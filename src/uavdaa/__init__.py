@@ -5,13 +5,7 @@ Avoidance Systems", with the reading fixed in docs/algorithm.md. The maths layer
 guidance, kinematics) is pure NumPy/Numba; the simulator, scenarios, experiments and figures build
 on it.
 """
-from uavdaa.risk import (
-    collision_probability,
-    collision_probability_isotropic,
-    miss_distance,
-    protected_radius,
-)
-from uavdaa.geometry import arc_union, arc_component, wrap_angle, signed_distance
+from uavdaa.geometry import arc_component, arc_union, signed_distance, wrap_angle
 from uavdaa.guidance import (
     DGC,
     Command,
@@ -21,6 +15,12 @@ from uavdaa.guidance import (
     Perception,
     PolygonSet,
     blocked_headings,
+)
+from uavdaa.risk import (
+    collision_probability,
+    collision_probability_isotropic,
+    miss_distance,
+    protected_radius,
 )
 from uavdaa.scenario import Scenario, ScenarioError, load_scenario
 from uavdaa.sim import SimResult, simulate

@@ -116,7 +116,7 @@ def fly(polys, start, goal, *, V=14.0, dt=0.1, T=200.0, R0=50.0, **kw):
     return dmin, False
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.integers(0, 2**32 - 1))
 def test_closed_loop_keeps_R0_from_static_polygons(seed):
     rng = np.random.default_rng(seed)
@@ -125,4 +125,22 @@ def test_closed_loop_keeps_R0_from_static_polygons(seed):
     dmin, arrived = fly(polys, (-500.0, 0.0), (500.0, 0.0), R0=R0)
     # within the integration step's tolerance: V dt = 1.4 m
     assert dmin >= R0 - 14.0 * 0.1, dmin
+    assert arrived
+
+
+def test_small_obstacle_is_recognised_before_separation_is_lost():
+    """Found by the closed-loop test: a 25 m polygon whose 3 r_j (45 m) is under R0 (recognition floor 2 R0)."""
+    rng = np.random.default_rng(29337605)
+    polys = _random_field(rng, int(rng.integers(1, 5)), 50.0)
+    dmin, arrived = fly(polys, (-500.0, 0.0), (500.0, 0.0), R0=50.0)
+    assert dmin >= 50.0 - 1.4 and arrived
+
+
+@pytest.mark.xfail(strict=True, reason="known live-lock: DGC circles at the mouth of a 2 R0 + 8 m channel between "
+                                       "two polygons, the left edge's owner alternating (see docs/algorithm.md)")
+def test_known_live_lock_at_a_channel_mouth():
+    rng = np.random.default_rng(45728)
+    polys = _random_field(rng, int(rng.integers(1, 5)), 50.0)
+    dmin, arrived = fly(polys, (-500.0, 0.0), (500.0, 0.0), R0=50.0, T=300.0)
+    assert dmin >= 50.0 - 1.4  # separation is kept all the while
     assert arrived

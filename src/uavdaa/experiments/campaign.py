@@ -264,7 +264,11 @@ def read_encounter(path, *, overrides=()) -> dict | None:
             d = None
     if d is None:
         try:
-            from uavdaa.scenario.importers import ImportFormatError, detect_format, import_file
+            from uavdaa.scenario.importers import (
+                ImportFormatError,
+                detect_format,
+                import_file,
+            )
         except ImportError:
             return None
         try:

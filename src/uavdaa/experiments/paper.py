@@ -27,8 +27,8 @@ from uavdaa.experiments.campaign import (
     _canonical,
     intruder_ring_campaign,
     run_campaigns,
-    sweep_campaign,
 )
+from uavdaa.experiments.stats import finite_or_none
 
 EXPERIMENTS = ("table2", "fig5", "fig7", "fig8", "fig9")
 # Default repetition counts. Table 2 keeps the paper's N = 100. Fig. 7 uses fewer repetitions per sigma
@@ -171,12 +171,7 @@ def table2(df) -> dict:
     return out
 
 
-def _num(v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+_num = finite_or_none
 
 
 def _list(t):

@@ -11,6 +11,14 @@ import math
 import numpy as np
 
 
+def finite_or_none(v):
+    """A finite float, or None for anything else (NaN, inf, None, text): what JSON should hold."""
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
 def _clean(x) -> np.ndarray:
     a = np.asarray(x, dtype=float).ravel()
     return a[~np.isnan(a)]

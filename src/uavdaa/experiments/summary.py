@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uavdaa.experiments.stats import finite_or_none
+
 
 def _fmt(v, nd=2, unit=""):
     if v is None:
@@ -87,12 +89,7 @@ def campaign_summary(results, reference=None, *, campaign=None, n_boot: int = 20
     return {"campaign": campaign, "methods": methods, "risk_ratios": rr}
 
 
-def _num(v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+_num = finite_or_none
 
 
 def _risk_md(rr) -> str:

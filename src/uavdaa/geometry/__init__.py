@@ -2,15 +2,20 @@
 
 Pure NumPy / Numba, no I/O.
 """
-from uavdaa.geometry.angles import wrap_angle, angle_difference
-from uavdaa.geometry.arcs import arc_union, arc_component, arc_contains, arcs_total_length
+from uavdaa.geometry.angles import angle_difference, wrap_angle
+from uavdaa.geometry.arcs import (
+    arc_component,
+    arc_contains,
+    arc_union,
+    arcs_total_length,
+)
 from uavdaa.geometry.polygon import (
     point_in_polygon,
+    polygon_centroid,
     polygon_distance,
-    signed_distance,
     polygon_is_simple,
     polygon_radius,
-    polygon_centroid,
+    signed_distance,
 )
 
 __all__ = [

@@ -20,7 +20,14 @@ import math
 
 import numpy as np
 
-from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+from uavdaa.guidance.base import (
+    Command,
+    OwnState,
+    Perception,
+    check_params,
+    require_positive,
+    require_rate_limit,
+)
 
 DEFAULTS = dict(
     k_way=1.0,
@@ -132,14 +139,11 @@ class APF:
 
     def __init__(self, **params):
         p = check_params(type(self).__name__, params, DEFAULTS)
-        for key in ("R0", "intruder_range", "obstacle_range"):
-            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
-                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        require_positive(p, ("R0", "intruder_range", "obstacle_range"))
         for key in ("k_way", "k_in", "k_obs"):
             if not (isinstance(p[key], (int, float)) and math.isfinite(p[key])):
                 raise ValueError(f"{key}: must be a finite number, got {p[key]!r}")
-        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
-            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        require_rate_limit(p)
         self.params = p
 
     @classmethod

@@ -99,6 +99,22 @@ class GuidanceLaw(Protocol):
     def command(self, own: OwnState, world: Perception, memory: Any = None) -> Command: ...
 
 
+def require_positive(p: dict, keys, *, allow_inf: bool = False) -> None:
+    """Each of ``keys`` must be a positive number (finite unless ``allow_inf``); the error names it."""
+    for key in keys:
+        v = p[key]
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0 and (allow_inf or v < float("inf"))
+        if not ok:
+            raise ValueError(f"{key}: must be a positive number, got {v!r}")
+
+
+def require_rate_limit(p: dict) -> None:
+    """``turn_rate_limit`` is None (no limit) or a positive rate (rad/s)."""
+    r = p["turn_rate_limit"]
+    if r is not None and not (isinstance(r, (int, float)) and r > 0):
+        raise ValueError(f"turn_rate_limit: must be positive or None, got {r!r}")
+
+
 def check_params(cls_name: str, given: dict, allowed: dict) -> dict:
     """Keyword-only parameters with defaults; an unknown keyword is an error."""
     unknown = sorted(set(given) - set(allowed))

@@ -53,7 +53,14 @@ import numpy as np
 
 from uavdaa.geometry.angles import wrap_angle
 from uavdaa.geometry.polygon import distance_kernel, inside_kernel
-from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+from uavdaa.guidance.base import (
+    Command,
+    OwnState,
+    Perception,
+    check_params,
+    require_positive,
+    require_rate_limit,
+)
 
 DEFAULTS = dict(
     K=1.0,
@@ -194,13 +201,10 @@ class MVP:
 
     def __init__(self, **params):
         p = check_params(type(self).__name__, params, DEFAULTS)
-        for key in ("K", "R0", "lookahead", "resolution_margin"):
-            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
-                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        require_positive(p, ("K", "R0", "lookahead", "resolution_margin"))
         if p["polygons"] not in ("nearest-point", "ignore"):
             raise ValueError(f"polygons: must be 'nearest-point' or 'ignore', got {p['polygons']!r}")
-        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
-            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        require_rate_limit(p)
         self.params = p
 
     @classmethod

@@ -45,7 +45,16 @@ import numpy as np
 
 from uavdaa.geometry.angles import wrap_angle, wrap_scalar
 from uavdaa.geometry.polygon import signed_distance_kernel
-from uavdaa.guidance.base import EMPTY_POLYGONS, Command, OwnState, Perception, PolygonSet, check_params
+from uavdaa.guidance.base import (
+    EMPTY_POLYGONS,
+    Command,
+    OwnState,
+    Perception,
+    PolygonSet,
+    check_params,
+    require_positive,
+    require_rate_limit,
+)
 from uavdaa.sim.kinematics import arc_step
 
 DEFAULTS = dict(
@@ -485,14 +494,11 @@ class PSO:
         for key in ("n_particles", "n_iterations", "n_knots"):
             if not (isinstance(p[key], int) and not isinstance(p[key], bool) and p[key] >= 1):
                 raise ValueError(f"{key}: must be a positive integer, got {p[key]!r}")
-        for key in ("lam", "R0", "K", "dt", "capture_radius", "time_limit", "max_velocity_rate"):
-            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
-                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        require_positive(p, ("lam", "R0", "K", "dt", "capture_radius", "time_limit", "max_velocity_rate"))
         if not (0 < p["max_offset"] < math.pi / 2):
             raise ValueError(f"max_offset: must lie in (0, pi/2) so that every path closes on the waypoint, "
                              f"got {p['max_offset']!r}")
-        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
-            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        require_rate_limit(p)
         self.params = p
         _warm_up()
 

@@ -41,7 +41,14 @@ import numpy as np
 from uavdaa.geometry.angles import wrap_angle
 from uavdaa.geometry.polygon import distance_kernel
 from uavdaa.guidance._kernel import polygon_band
-from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+from uavdaa.guidance.base import (
+    Command,
+    OwnState,
+    Perception,
+    check_params,
+    require_positive,
+    require_rate_limit,
+)
 
 DEFAULTS = dict(
     K=1.0,
@@ -224,13 +231,10 @@ class VelocityObstacle:
 
     def __init__(self, **params):
         p = check_params(type(self).__name__, params, DEFAULTS)
-        for key in ("K", "R0", "time_horizon"):
-            if not (isinstance(p[key], (int, float)) and p[key] > 0 and not math.isnan(p[key])):
-                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
+        require_positive(p, ("K", "R0", "time_horizon"), allow_inf=True)
         if not (isinstance(p["n_headings"], int) and p["n_headings"] >= 8):
             raise ValueError(f"n_headings: must be an integer >= 8, got {p['n_headings']!r}")
-        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
-            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        require_rate_limit(p)
         self.params = p
 
     @classmethod

@@ -36,6 +36,7 @@ import platform
 import re
 from pathlib import Path
 
+from uavdaa.experiments.stats import finite_or_none
 from uavdaa.viz.replay import REPLAYS_DIR
 
 REPORT_NAME = "report.html"
@@ -91,12 +92,7 @@ def _md(text) -> str:
     return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts)) if len(parts) % 2 else _e(text)
 
 
-def _num(v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
+_num = finite_or_none
 
 
 def _f(v, nd=2, unit="") -> str:
