@@ -279,11 +279,12 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     for j in range(J):
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
         ys = poly_y[poly_off[j]:poly_off[j + 1]]
-        start, length, Rlo, Rhi, dist, inside = polygon_band(px, py, xs, ys, R0)
         # Table 1's R_RC,j = 3 r_j falls under R0 for an obstacle smaller than R0 / 3, which would then
         # be seen only once separation is lost: the range is never taken below 2 R0
-        if not (dist < max(poly_rc[j], 2.0 * R0)) and not inside:
-            continue
+        d_near, _, _ = distance_kernel(px, py, xs, ys)
+        if not (d_near < max(poly_rc[j], 2.0 * R0)) and not inside_kernel(px, py, xs, ys):
+            continue  # not recognised: its band is not needed
+        start, length, Rlo, Rhi, dist, inside = polygon_band(px, py, xs, ys, R0)
         o = N + j
         o_rec[o] = True
         o_Rlo[o] = Rlo
