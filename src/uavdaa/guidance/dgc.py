@@ -4,15 +4,36 @@ Algorithm 1 of Lee, Shin and Tsourdos, with eqs. (3)-(14) as ``docs/algorithm.md
 """
 from __future__ import annotations
 
-import math
 import numpy as np
 
 from uavdaa.geometry.arcs import _to_public
 from uavdaa.guidance._kernel import (
-    CFG_CAPTURE, CFG_DT, CFG_HYST, CFG_K, CFG_MARGIN, CFG_R0, CFG_RC, CFG_REACH, CFG_RMAX, CFG_SIDE_RULE, CFG_SIZE,
-    CLEAR, ESCAPE, INSIDE, RESOLVING, dgc_decide, unpack,
+    CFG_CAPTURE,
+    CFG_DT,
+    CFG_HYST,
+    CFG_K,
+    CFG_MARGIN,
+    CFG_R0,
+    CFG_RC,
+    CFG_REACH,
+    CFG_RMAX,
+    CFG_SIDE_RULE,
+    CFG_SIZE,
+    CLEAR,
+    ESCAPE,
+    INSIDE,
+    RESOLVING,
+    dgc_decide,
+    unpack,
 )
-from uavdaa.guidance.base import Command, OwnState, Perception, check_params
+from uavdaa.guidance.base import (
+    Command,
+    OwnState,
+    Perception,
+    check_params,
+    require_positive,
+    require_rate_limit,
+)
 
 _WARM = [False]
 
@@ -195,11 +216,8 @@ class DGC:
         p = check_params(type(self).__name__, params, DEFAULTS)
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
-        for key in ("K", "R0", "recognition_range_intruder", "dt"):
-            if not (isinstance(p[key], (int, float)) and p[key] > 0 and math.isfinite(p[key])):
-                raise ValueError(f"{key}: must be a positive number, got {p[key]!r}")
-        if p["turn_rate_limit"] is not None and not (p["turn_rate_limit"] > 0):
-            raise ValueError(f"turn_rate_limit: must be positive or None, got {p['turn_rate_limit']!r}")
+        require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
+        require_rate_limit(p)
         self.params = p
         cfg = np.zeros(CFG_SIZE)
         cfg[CFG_R0] = p["R0"]
