@@ -39,3 +39,37 @@ def test_editing_a_called_kernel_invalidates_the_cache(tmp_path):
     edited = float(_run(tmp_path)[0])
     # the edited W(.) adds 1000 before its final "r >= pi: r -= 2 pi"
     assert edited == first + 1000.0 - 2 * 3.141592653589793, "a cached kernel ran the old code of a kernel it calls"
+
+
+def test_the_cache_key_covers_the_kernels_and_what_they_import_only():
+    from uavdaa.numba_cache import PACKAGE_DIR, kernel_source_files
+
+    files = {str(f.relative_to(PACKAGE_DIR)) for f in kernel_source_files()}
+    # the kernels, and what they import (the DGC kernel's constants and called kernels)
+    for f in ("kinematics.py", "geometry/angles.py", "guidance/_kernel.py", "sim/fleet.py", "sim/metrics.py",
+              "guidance/base.py", "numba_cache.py"):
+        assert f in files, f
+    # nothing a kernel can depend on: editing these keeps the compiled code
+    for f in ("cli/main.py", "experiments/campaign.py", "viz/report.py"):
+        assert f not in files, f
+
+
+def test_editing_what_no_kernel_reads_keeps_the_key(tmp_path):
+    src = Path(uavdaa.__file__).parent
+    dst = tmp_path / "uavdaa"
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    probe = "from uavdaa.numba_cache import package_source_hash; print(package_source_hash())"
+
+    def key():
+        p = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=tmp_path,
+                           env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin", "NUMBA_DISABLE_JIT": "1"}, timeout=600)
+        assert p.returncode == 0, p.stderr
+        return p.stdout.strip()
+
+    k0 = key()
+    cli = dst / "cli" / "main.py"
+    cli.write_text(cli.read_text() + "\n# an edit no kernel can see\n")
+    assert key() == k0
+    metrics = dst / "sim" / "metrics.py"
+    metrics.write_text(metrics.read_text() + "\n# an edit of a kernel module\n")
+    assert key() != k0

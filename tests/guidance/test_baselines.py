@@ -20,7 +20,7 @@ from uavdaa.guidance.base import OwnState, Perception, PolygonSet
 from uavdaa.guidance.blocked import polygon_blocked_arc
 from uavdaa.guidance.mvp import MVP, detect_conflict, mvp_velocity_change
 from uavdaa.guidance.pso import (
-    PSO, PSOPlan, eq24_cost, offset_knots, pso_equation, rollout_swarm, rollout_swarm_fast,
+    PSO, PSOPlan, eq24_cost, evaluate_swarm, offset_knots, pso_equation, rollout_swarm, rollout_swarm_fast,
 )
 from uavdaa.guidance.vo import VelocityObstacle, heading_offsets, intruder_miss_distance, vo_heading
 from uavdaa.scenario.io import load_scenario
@@ -224,6 +224,28 @@ def test_pso_rollout_kernel_is_the_arc_step_rollout():
     assert np.all(nd < 3000)  # bounded offsets: every candidate arrives
 
 
+def test_pso_one_pass_evaluation_is_rollout_then_eq24():
+    # the planner's compiled one-pass cost against the reference: paths stored, then eq. (24) in NumPy
+    rng = np.random.default_rng(1)
+    knots = offset_knots(rng.uniform(-1.0, 1.0, (12, 8)))
+    start, goal = np.array([-600.0, 0.0]), np.array([600.0, 20.0])
+    kw = dict(K=1.0, dt=0.1, capture_radius=5.0, n_max=1500, turn_rate_limit=0.3)
+    t = np.arange(1501) * 0.1
+    traffic = np.stack([np.stack([600 - 14 * t, 30 + 0 * t], axis=1), np.stack([0 * t, -500 + 12 * t], axis=1)], axis=1)
+    traffic[1200:, 1] = np.nan  # the second intruder has left
+    polys = PolygonSet([SQUARE, [(-200, -80), (-120, -90), (-150, 10)]])
+    xs, ys, nd = rollout_swarm_fast(start, 0.1, 14.0, goal, knots, **kw)
+    J, parts = eq24_cost(xs, ys, nd, goal, dt=0.1, R0=50.0, lam=100.0, traffic=traffic, polygons=polys)
+    J2, parts2 = evaluate_swarm(start, 0.1, 14.0, goal, knots, R0=50.0, lam=100.0, traffic=traffic, polygons=polys,
+                                **kw)
+    assert np.all(parts["g_intruders"].sum(axis=1) > 0) or np.any(parts["g_obstacles"] > 0)
+    np.testing.assert_array_equal(parts2["t_f"], parts["t_f"])
+    np.testing.assert_array_equal(parts2["f"], parts["f"])
+    np.testing.assert_array_equal(parts2["g_obstacles"], parts["g_obstacles"])
+    np.testing.assert_allclose(parts2["g_intruders"], parts["g_intruders"], rtol=1e-13, atol=0)
+    np.testing.assert_allclose(J2, J, rtol=1e-14, atol=0)
+
+
 def test_pso_zero_offsets_fly_straight_and_cost_the_flight_time():
     xs, ys, nd = rollout_swarm_fast(np.array([0.0, 0.0]), 0.0, 10.0, np.array([1000.0, 0.0]),
                                     offset_knots(np.zeros((1, 4))), K=1.0, dt=0.1, capture_radius=5.0, n_max=2000)
@@ -271,13 +293,14 @@ def test_pso_flies_its_plan_and_counts_the_planning_time():
     assert rec.evaluations == 30 * 21
     assert res.metrics()["compute_time_s"] >= rec.planning_time_s > 0
     assert res.flight_time == pytest.approx(rec.t_f)
-    # replaying the planned offsets reproduces the flown path
+    # replaying the planned offsets reproduces the flown path, bit for bit: the rollout is the flown
+    # law (pso_follow_rate) with the engines' arc step
     law = PSO.from_parameters(sc.parameters)
     v = sc.vehicles[0]
     plan = PSOPlan(knots=offset_knots(rec.offsets)[0], R_start=float(np.hypot(*(v.goal - v.start))), cost=rec.cost)
     xs, ys, nd = rollout_swarm_fast(v.start, 0.0, v.speed, v.goal, plan.knots[None, :], K=1.0, dt=0.1,
                                     capture_radius=5.0, n_max=3000)
-    np.testing.assert_allclose(np.stack([xs[0], ys[0]], axis=1), res.positions[:, 0], atol=1e-6)
+    np.testing.assert_array_equal(np.stack([xs[0], ys[0]], axis=1), res.positions[:, 0])
     assert law.command(own(*v.start, 0.0, goal=v.goal), Perception(), plan).memory is plan
 
 

@@ -5,7 +5,7 @@ stepper's dense sensing draws the step loop's noise in the same order, so on eve
 fleet stepper can fly the metrics agree bit for bit (compute times and the ``engine`` key aside):
 zones with vertical limits and a flight altitude, sensor noise and dropouts, the three filters it
 has, turn-rate limits, vehicles that see everything, only the zones or nothing, DGC and straight
-laws given by name, by object and with overrides, fleets of up to seven.
+DGC, straight, APF and PSO laws given by name, by object and with overrides, fleets of up to seven.
 """
 import math
 
@@ -44,7 +44,9 @@ def scenarios(draw):
         v = {"id": f"v{i}", "start": start, "goal": goal, "speed": draw(st.sampled_from([10.0, 14.0, 20.0]))}
         if i > 0:
             v["sees"] = draw(st.sampled_from(["all", "all", "obstacles", "none"]))
-            v["guidance"] = draw(st.sampled_from(["dgc", "dgc", "straight"]))
+            v["guidance"] = draw(st.sampled_from(["dgc", "dgc", "straight", "apf"]))
+        else:
+            v["guidance"] = draw(st.sampled_from(["dgc", "dgc", "straight", "apf", "pso"]))
         vehicles.append(v)
     zones = []
     for j in range(draw(st.integers(0, 3))):
@@ -118,12 +120,25 @@ def test_law_objects_and_fleet_overrides_fly_alike():
     _same(simulate(sc, seed=5, engine="step", **kw).metrics(), simulate(sc, seed=5, engine="fleet", **kw).metrics())
 
 
+@pytest.mark.parametrize("method", ["apf", "pso"])
+def test_the_baselines_fly_alike_on_the_paper_scenario(method):
+    from uavdaa import load_scenario
+
+    sc = load_scenario("paper", overrides=["parameters.sensor.sigma=30"])
+    e = simulate(sc, method=method, seed=11, engine="step")
+    f = simulate_fleet(sc, method=method, seed=11, record=True)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    _same(e.metrics(), f.metrics())
+    assert f.metrics()["compute_time_s"] > 0
+
+
 def test_the_fleet_engine_refuses_by_name():
     from uavdaa import load_scenario
 
     paper = load_scenario("paper")
-    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'apf'"):
-        simulate(paper, method="apf", engine="fleet")
+    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'vo'"):
+        simulate(paper, method="vo", engine="fleet")
     with pytest.raises(ValueError, match="filter 'kalman'"):
         simulate(paper, filter="kalman", engine="fleet")
 
@@ -133,7 +148,8 @@ def test_the_fleet_engine_refuses_by_name():
     assert "flies 'mydgc'" in fleet_unsupported(paper, method=MyDGC())
     big = load_scenario("ring:80", overrides=["parameters.sensor.dropout=0.1"])
     assert "dropout" in fleet_unsupported(big)
-    assert simulate(paper, method="apf", engine="auto", record_decisions=False).engine == "step"
+    assert simulate(paper, method="vo", engine="auto", record_decisions=False).engine == "step"
+    assert simulate(paper, method="apf", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, engine="auto").engine == "step"  # decision records asked for
 

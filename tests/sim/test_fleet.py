@@ -107,7 +107,8 @@ def test_unsupported_scenarios_are_refused():
     paper = load_scenario("paper")
     assert fleet_unsupported(paper) is None
     assert "kalman" in fleet_unsupported(paper, filter="kalman")
-    assert "apf" in fleet_unsupported(paper, method="apf")
+    assert "'vo'" in fleet_unsupported(paper, method="vo")
+    assert fleet_unsupported(paper, method="apf") is None and fleet_unsupported(paper, method="pso") is None
     with pytest.raises(ValueError, match="engine 'step'"):
         FleetStepper(load_scenario("paper"), filter="kalman")
     with pytest.raises(ValueError, match="sensing"):

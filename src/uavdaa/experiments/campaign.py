@@ -502,11 +502,12 @@ def replay_choice(rows) -> list:
     return out
 
 
-def replay_runs(tasks, rows, out, *, log=None) -> int:
+def replay_runs(tasks, rows, out, *, log=None, map=map) -> int:
     """Give the chosen fleet-flown runs (`replay_choice`) their replays, re-flying them on the step engine.
 
     The dense fleet stepper reproduces the step engine draw for draw, so the replay is the flight of
-    the stored row; the replay's own metrics are checked against the row. Returns the number written.
+    the stored row; the replay's own metrics are checked against the row. ``map`` flies the runs
+    (an executor's, to fly them in parallel). Returns the number written.
     """
     from uavdaa.experiments.store import replay_path
     from uavdaa.files import atomic_write_bytes
@@ -516,21 +517,29 @@ def replay_runs(tasks, rows, out, *, log=None) -> int:
         if r.get("engine") == "fleet" and not r.get("_reference"):
             by_key.setdefault((r["campaign"], r["method"]), []).append(r)
     task_of = {(t["campaign"], t["method"], t["run"]): t for t in tasks if not t["reference"]}
-    n = 0
+    todo = []
     for (campaign, method), rs in by_key.items():
         for run in replay_choice(rs):
             t = task_of.get((campaign, method, run))
             path = replay_path(out, campaign, method, run)
-            if t is None or path.exists():
-                continue
-            res = fly_task(t, engine="step")
-            row = next(r for r in rs if r["run"] == run)
-            if res.metrics()["min_separation_m"] != row.get("min_separation_m") and log:
-                log(f"{campaign} {method} run {run}: the step engine's replay differs from the fleet row "
-                    f"({res.metrics()['min_separation_m']} vs {row.get('min_separation_m')} m)")
-            atomic_write_bytes(path, replay_blob(res))
-            n += 1
+            if t is not None and not path.exists():
+                todo.append((t, path, next(r for r in rs if r["run"] == run)))
+    n = 0
+    where = {(t["campaign"], t["method"], t["run"]): (t, path, row) for t, path, row in todo}
+    for key, sep, blob in map(_replay_of, [t for t, _, _ in todo]):  # in completion order
+        t, path, row = where[key]
+        if sep != row.get("min_separation_m") and log:
+            log(f"{t['campaign']} {t['method']} run {t['run']}: the step engine's replay differs from the fleet row "
+                f"({sep} vs {row.get('min_separation_m')} m)")
+        atomic_write_bytes(path, blob)
+        n += 1
     return n
+
+
+def _replay_of(task):
+    """((campaign, method, run), minimum separation, replay blob) of a task re-flown on the step engine."""
+    res = fly_task(task, engine="step")
+    return (task["campaign"], task["method"], task["run"]), res.metrics()["min_separation_m"], replay_blob(res)
 
 
 # ---------------------------------------------------------------------- running
@@ -626,7 +635,7 @@ def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=N
                         bar.write(f"{row['campaign']} {row['method']} run {row['run']} failed: {row['error']}",
                                   file=sys.stderr)
                     bar.update()
-            run.replays = replay_runs(pending, flown_rows, out, log=log)
+            run.replays = replay_runs(pending, flown_rows, out, log=log, map=ex.map)
         finally:
             if owned:
                 ex.__exit__(None, None, None)

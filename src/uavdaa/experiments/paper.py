@@ -485,7 +485,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
         Root seed of every campaign.
     engine : {'auto', 'step', 'fleet'}
         The campaigns' engine (`Campaign.engine`): 'auto' flies the runs that keep no decision
-        records (DGC and straight, the figures' single runs aside) on the compiled fleet stepper.
+        records (DGC, APF and PSO, the figures' single runs aside) on the compiled fleet stepper.
 
     Returns
     -------

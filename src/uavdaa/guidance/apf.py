@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
+from uavdaa.geometry.angles import wrap_scalar
 from uavdaa.guidance.base import (
     Command,
     DecisionRecord,
@@ -76,37 +78,63 @@ def apf_heading_rate(position, heading, goal, *, intruder_positions=(), obstacle
     1.570796
     """
     p = np.asarray(position, dtype=float).reshape(2)
-    d = np.asarray(goal, dtype=float).reshape(2) - p
-    R_way = math.hypot(d[0], d[1])
-    psi_way = _relative_bearing(d, heading) if R_way > 0.0 else 0.0
-    u = k_way * psi_way * (math.exp(-R_way / R0) + 1.0)
-    q = np.asarray(intruder_positions, dtype=float).reshape(-1, 2)
-    if q.shape[0]:
-        r = q - p
-        R = np.hypot(r[:, 0], r[:, 1])
-        on = R < intruder_range
-        if np.any(on):
-            psi = _relative_bearing(r[on], heading)
-            u -= float(np.sum(k_in * psi * np.exp(-R[on] / R0)))
+    g = np.asarray(goal, dtype=float).reshape(2)
+    q = np.ascontiguousarray(np.asarray(intruder_positions, dtype=float).reshape(-1, 2))
     c = np.asarray(obstacle_centres, dtype=float).reshape(-1, 2)
-    if c.shape[0]:
-        rad = np.asarray(obstacle_radii, dtype=float).reshape(-1)
-        r = c - p
-        gap = np.hypot(r[:, 0], r[:, 1]) - rad
-        on = gap < obstacle_range
-        if np.any(on):
-            psi = _relative_bearing(r[on], heading)
-            u -= float(np.sum(k_obs * psi * np.exp(-gap[on] / R0)))
-    return float(u)
+    rad = np.ascontiguousarray(np.asarray(obstacle_radii, dtype=float).reshape(-1))
+    return float(apf_rate_kernel(float(p[0]), float(p[1]), float(heading), float(g[0]), float(g[1]), q,
+                                 np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1]), rad, float(k_way),
+                                 float(k_in), float(k_obs), float(R0), float(intruder_range), float(obstacle_range)))
 
 
-def _relative_bearing(r, heading):
-    """W(atan2(r) - heading) for (2,) or (n, 2) vectors, in [-pi, pi)."""
-    r = np.asarray(r, dtype=float)
-    b = np.arctan2(r[..., 1], r[..., 0]) - heading
-    out = np.mod(b + math.pi, 2.0 * math.pi) - math.pi
-    out = np.where(out >= math.pi, out - 2.0 * math.pi, out)
-    return out if out.ndim else float(out)
+@numba.njit(cache=True)
+def apf_rate_kernel(x, y, heading, gx, gy, intruders, ocx, ocy, orad, k_way, k_in, k_obs, R0, intruder_range,
+                    obstacle_range):
+    """Eq. (23) compiled, the one implementation of the APF law (the step loop and the fleet stepper).
+
+    ``intruders`` is (N, 2), the obstacle circles ``ocx, ocy, orad`` (J,); the terms are summed in
+    index order, the intruders' sum then the obstacles' subtracted from the attraction. A NaN
+    intruder position (never measured) repels nothing.
+    """
+    dx = gx - x
+    dy = gy - y
+    R_way = math.hypot(dx, dy)
+    psi_way = wrap_scalar(math.atan2(dy, dx) - heading) if R_way > 0.0 else 0.0
+    u = k_way * psi_way * (math.exp(-R_way / R0) + 1.0)
+    s = 0.0
+    for q in range(intruders.shape[0]):
+        rx = intruders[q, 0] - x
+        ry = intruders[q, 1] - y
+        R = math.hypot(rx, ry)
+        if R < intruder_range:
+            s += k_in * _bearing(rx, ry, heading) * math.exp(-R / R0)
+    u -= s
+    s = 0.0
+    for j in range(orad.shape[0]):
+        rx = ocx[j] - x
+        ry = ocy[j] - y
+        gap = math.hypot(rx, ry) - orad[j]
+        if gap < obstacle_range:
+            s += k_obs * _bearing(rx, ry, heading) * math.exp(-gap / R0)
+    return u - s
+
+
+@numba.njit(cache=True)
+def _bearing(rx, ry, heading):
+    """W(atan2(r) - heading), 0 for an object exactly at the own position."""
+    if rx == 0.0 and ry == 0.0:
+        return 0.0
+    return wrap_scalar(math.atan2(ry, rx) - heading)
+
+
+def obstacle_circles(polygons):
+    """The circles APF models obstacles by: centre x, centre y (vertex centroids) and radius (m), (J,) each."""
+    if not len(polygons):
+        z = np.empty(0)
+        return z, z, z
+    c = polygons.centroids
+    return (np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1]),
+            np.ascontiguousarray(polygons.radius, dtype=float))
 
 
 @law_config
@@ -148,13 +176,10 @@ class APF(LawBase):
         """Heading rate (rad/s) of eq. (23) from the perceived intruders and the obstacle circles."""
         p = self.params
         poly = world.polygons
-        u = apf_heading_rate(
-            own.position, own.heading, own.goal,
-            intruder_positions=world.intruder_positions,
-            obstacle_centres=poly.centroids if len(poly) else (),
-            obstacle_radii=poly.radius if len(poly) else (),
-            k_way=p["k_way"], k_in=p["k_in"], k_obs=p["k_obs"], R0=p["R0"],
-            intruder_range=p["intruder_range"], obstacle_range=p["obstacle_range"],
-        )
+        cx, cy, rad = obstacle_circles(poly)
+        q = np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2))
+        u = apf_rate_kernel(float(own.position[0]), float(own.position[1]), float(own.heading), float(own.goal[0]),
+                            float(own.goal[1]), q, cx, cy, rad, float(p["k_way"]), float(p["k_in"]),
+                            float(p["k_obs"]), float(p["R0"]), float(p["intruder_range"]), float(p["obstacle_range"]))
         u = float(self.clamp(u))
         return Command(heading_rate=u, record=DecisionRecord(own.time, u, "steering"))

@@ -56,7 +56,7 @@ from uavdaa.guidance.base import (
     law_config,
     require_positive,
 )
-from uavdaa.kinematics import arc_step
+from uavdaa.kinematics import arc_step, arc_step_kernel
 
 
 
@@ -192,10 +192,41 @@ def rollout_swarm(start, heading, speed, goal, knots, *, K, dt, capture_radius, 
 
 
 @numba.njit(cache=True)
+def pso_follow_rate(x, y, phi, gx, gy, R_start, knots, K, rmax):
+    """`steering` compiled for one vehicle: u = K W(theta_way + delta(s) - phi), limited to rmax if > 0.
+
+    The one implementation of the flown plan: the rollouts that the swarm scores, the law's
+    command in the step loop and the fleet stepper all call it, so a plan is flown exactly as scored.
+    ``knots`` is the (M + 1,) offsets (rad), terminal zero included.
+    """
+    M = knots.shape[0] - 1
+    dx = gx - x
+    dy = gy - y
+    s = 1.0 - math.hypot(dx, dy) / R_start
+    if s < 0.0:
+        s = 0.0
+    elif s > 1.0:
+        s = 1.0
+    q = s * M
+    i = int(math.floor(q))
+    if i > M - 1:
+        i = M - 1
+    fr = q - i
+    delta = knots[i] * (1.0 - fr) + knots[i + 1] * fr
+    u = K * wrap_scalar(math.atan2(dy, dx) + delta - phi)
+    if rmax > 0.0:
+        if u > rmax:
+            u = rmax
+        elif u < -rmax:
+            u = -rmax
+    return u
+
+
+@numba.njit(cache=True)
 def _rollout_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, capture, n_max, xs, ys, n_done):
-    """`rollout_swarm` compiled: the same steering and the same arc step, particle by particle."""
+    """`rollout_swarm` compiled, particle by particle: the flown law (`pso_follow_rate`) and the engines' arc
+    step (`arc_step_kernel`, heading wrapped), so a candidate is the path the vehicle would fly."""
     P = knots.shape[0]
-    M = knots.shape[1] - 1
     for p in range(P):
         x = x0
         y = y0
@@ -203,34 +234,10 @@ def _rollout_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, captur
         xs[p, 0] = x
         ys[p, 0] = y
         n = n_max
+        kp = knots[p]
         for k in range(n_max):
-            dx = gx - x
-            dy = gy - y
-            s = 1.0 - math.hypot(dx, dy) / R_start
-            if s < 0.0:
-                s = 0.0
-            elif s > 1.0:
-                s = 1.0
-            q = s * M
-            i = int(math.floor(q))
-            if i > M - 1:
-                i = M - 1
-            fr = q - i
-            delta = knots[p, i] * (1.0 - fr) + knots[p, i + 1] * fr
-            u = K * wrap_scalar(math.atan2(dy, dx) + delta - phi)
-            if rmax > 0.0:
-                if u > rmax:
-                    u = rmax
-                elif u < -rmax:
-                    u = -rmax
-            half = 0.5 * u * dt
-            chord = V * dt
-            if half != 0.0:
-                chord = V * dt * math.sin(half) / half
-            mid = phi + half
-            x = x + chord * math.cos(mid)
-            y = y + chord * math.sin(mid)
-            phi = phi + 2.0 * half
+            u = pso_follow_rate(x, y, phi, gx, gy, R_start, kp, K, rmax)
+            x, y, phi = arc_step_kernel(x, y, phi, V, u, dt)
             xs[p, k + 1] = x
             ys[p, k + 1] = y
             if math.hypot(gx - x, gy - y) <= capture:
@@ -264,7 +271,17 @@ def _polygon_penalty(xs, ys, n_done, poly_x, poly_y, poly_off, R0, dt):
     P = xs.shape[0]
     J = poly_off.shape[0] - 1
     out = np.zeros((P, J))
-    # a point farther than R0 beyond a polygon's bounding circle adds nothing: skip the edges
+    cx, cy, rad = _bounding_circles(poly_x, poly_y, poly_off)
+    for p in range(P):
+        for k in range(1, n_done[p] + 1):
+            _add_polygon_penalty(out[p], xs[p, k], ys[p, k], poly_x, poly_y, poly_off, cx, cy, rad, R0, dt)
+    return out
+
+
+@numba.njit(cache=True)
+def _bounding_circles(poly_x, poly_y, poly_off):
+    """Vertex centroid and the largest centroid-vertex distance of each polygon."""
+    J = poly_off.shape[0] - 1
     cx = np.empty(J)
     cy = np.empty(J)
     rad = np.zeros(J)
@@ -275,17 +292,87 @@ def _polygon_penalty(xs, ys, n_done, poly_x, poly_y, poly_off, R0, dt):
         cy[j] = poly_y[lo:hi].mean()
         for i in range(lo, hi):
             rad[j] = max(rad[j], math.hypot(poly_x[i] - cx[j], poly_y[i] - cy[j]))
+    return cx, cy, rad
+
+
+@numba.njit(cache=True)
+def _add_polygon_penalty(out, x, y, poly_x, poly_y, poly_off, cx, cy, rad, R0, dt):
+    """out[j] += max(1 - d_j / R0, 0) dt at one sample; a point farther than R0 beyond a polygon's
+    bounding circle adds nothing, so its edges are skipped."""
+    for j in range(cx.shape[0]):
+        if math.hypot(x - cx[j], y - cy[j]) >= rad[j] + R0:
+            continue
+        lo = poly_off[j]
+        hi = poly_off[j + 1]
+        d = signed_distance_kernel(x, y, poly_x[lo:hi], poly_y[lo:hi])
+        if d < R0:
+            out[j] += (1.0 - d / R0) * dt
+
+
+@numba.njit(cache=True)
+def _evaluate_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, capture, n_max, F, R0, poly_x, poly_y,
+                     poly_off, n_done, R_f, g_in, g_obs):
+    """Eq. (24)'s parts for every candidate in one pass, without storing the paths: `rollout_swarm_fast`
+    then `eq24_cost`, sample by sample (the same arithmetic; ``g_in`` is left undivided by dt,
+    as eq24_cost sums before multiplying). ``F`` (T, N, 2) is the traffic at t = k dt, T > n_max."""
+    P = knots.shape[0]
+    N = F.shape[1]
+    cx, cy, rad = _bounding_circles(poly_x, poly_y, poly_off)
     for p in range(P):
-        for k in range(1, n_done[p] + 1):
-            for j in range(J):
-                if math.hypot(xs[p, k] - cx[j], ys[p, k] - cy[j]) >= rad[j] + R0:
+        x = x0
+        y = y0
+        phi = phi0
+        kp = knots[p]
+        n = n_max
+        for k in range(n_max):
+            u = pso_follow_rate(x, y, phi, gx, gy, R_start, kp, K, rmax)
+            x, y, phi = arc_step_kernel(x, y, phi, V, u, dt)
+            for j in range(N):
+                fx = F[k + 1, j, 0]
+                fy = F[k + 1, j, 1]
+                if math.isnan(fx) or math.isnan(fy):
                     continue
-                lo = poly_off[j]
-                hi = poly_off[j + 1]
-                d = signed_distance_kernel(xs[p, k], ys[p, k], poly_x[lo:hi], poly_y[lo:hi])
-                if d < R0:
-                    out[p, j] += (1.0 - d / R0) * dt
-    return out
+                pen = 1.0 - math.hypot(x - fx, y - fy) / R0
+                if pen > 0.0:
+                    g_in[p, j] += pen
+            _add_polygon_penalty(g_obs[p], x, y, poly_x, poly_y, poly_off, cx, cy, rad, R0, dt)
+            if math.hypot(gx - x, gy - y) <= capture:
+                n = k + 1
+                break
+        n_done[p] = n
+        R_f[p] = math.hypot(gx - x, gy - y)
+
+
+def evaluate_swarm(start, heading, speed, goal, knots, *, K, dt, capture_radius, n_max, R0, lam, traffic=None,
+                   polygons=EMPTY_POLYGONS, turn_rate_limit=None):
+    """Eq. (24) for every candidate, compiled in one pass: what ``eq24_cost(*rollout_swarm_fast(...))`` gives.
+
+    ``traffic`` is the intruders' true positions at t = k dt, (n_max + 1, N, 2) (NaN when absent).
+    Returns ``J`` (n,) and ``parts`` as `eq24_cost`.
+    """
+    knots = np.ascontiguousarray(knots, dtype=float)
+    n = knots.shape[0]
+    F = np.zeros((n_max + 1, 0, 2)) if traffic is None else np.ascontiguousarray(_pad_time(traffic, n_max + 1))
+    N = F.shape[1]
+    J_poly = len(polygons)
+    n_done = np.empty(n, dtype=np.int64)
+    R_f = np.empty(n)
+    g_in = np.zeros((n, N))
+    g_obs = np.zeros((n, J_poly))
+    R_start = max(math.hypot(goal[0] - start[0], goal[1] - start[1]), 1e-9)
+    px = polygons.x if J_poly else np.empty(0)
+    py = polygons.y if J_poly else np.empty(0)
+    po = polygons.offsets if J_poly else np.zeros(1, dtype=np.int64)
+    _evaluate_kernel(float(start[0]), float(start[1]), float(heading), float(speed), float(goal[0]), float(goal[1]),
+                     R_start, knots, float(K), float(turn_rate_limit or 0.0), float(dt), float(capture_radius),
+                     int(n_max), F, float(R0), px, py, po, n_done, R_f, g_in, g_obs)
+    return _combine(n_done * dt, R_f, g_in * dt, g_obs, lam)
+
+
+def _combine(t_f, R_f, g_in, g_obs, lam):
+    f = -np.minimum(1.0 - R_f / 10.0, 0.0)
+    J = t_f + lam * f + lam * (g_in.sum(axis=1) + g_obs.sum(axis=1))
+    return J, {"t_f": t_f, "f": f, "g_intruders": g_in, "g_obstacles": g_obs}
 
 
 def eq24_cost(xs, ys, n_done, goal, *, dt, R0, lam, traffic=None, polygons=EMPTY_POLYGONS):
@@ -322,7 +409,6 @@ def eq24_cost(xs, ys, n_done, goal, *, dt, R0, lam, traffic=None, polygons=EMPTY
     rows = np.arange(n)
     t_f = n_done * dt
     R_f = np.hypot(g[0] - xs[rows, n_done], g[1] - ys[rows, n_done])
-    f = -np.minimum(1.0 - R_f / 10.0, 0.0)
     k = np.arange(T)
     valid = (k[None, :] >= 1) & (k[None, :] <= n_done[:, None])
     if traffic is not None and traffic.shape[1]:
@@ -338,8 +424,7 @@ def eq24_cost(xs, ys, n_done, goal, *, dt, R0, lam, traffic=None, polygons=EMPTY
                                  float(R0), float(dt))
     else:
         g_obs = np.zeros((n, 0))
-    J = t_f + lam * f + lam * (g_in.sum(axis=1) + g_obs.sum(axis=1))
-    return J, {"t_f": t_f, "f": f, "g_intruders": g_in, "g_obstacles": g_obs}
+    return _combine(t_f, R_f, g_in, g_obs, lam)
 
 
 def _pad_time(traffic, T):
@@ -532,11 +617,9 @@ class PSO(LawBase):
             traffic = context.traffic(times)
 
         def evaluate(X):
-            xs, ys, nd = rollout_swarm_fast(start, own.heading, own.speed, goal, offset_knots(X), K=p["K"],
-                                            dt=p["dt"], capture_radius=p["capture_radius"], n_max=n_max,
-                                            turn_rate_limit=p["turn_rate_limit"])
-            return eq24_cost(xs, ys, nd, goal, dt=p["dt"], R0=p["R0"], lam=p["lam"], traffic=traffic,
-                             polygons=context.polygons)
+            return evaluate_swarm(start, own.heading, own.speed, goal, offset_knots(X), K=p["K"], dt=p["dt"],
+                                  capture_radius=p["capture_radius"], n_max=n_max, R0=p["R0"], lam=p["lam"],
+                                  traffic=traffic, polygons=context.polygons, turn_rate_limit=p["turn_rate_limit"])
 
         X = xl + rng.random((n, M)) * (xu - xl)
         V = (2.0 * rng.random((n, M)) - 1.0) * V_max
@@ -579,8 +662,10 @@ class PSO(LawBase):
         if not isinstance(plan, PSOPlan):
             context = memory if isinstance(memory, PSOContext) else self._context_from(own, world)
             plan, record = self.optimise(own, context)
-        u = float(steering(float(own.position[0]), float(own.position[1]), own.heading, own.goal, plan.R_start,
-                           plan.knots, K=self.params["K"], turn_rate_limit=self.params["turn_rate_limit"]))
+        r = self.params["turn_rate_limit"]
+        u = float(pso_follow_rate(float(own.position[0]), float(own.position[1]), float(own.heading),
+                                  float(own.goal[0]), float(own.goal[1]), float(plan.R_start), plan.knots,
+                                  float(self.params["K"]), float(r) if r is not None else 0.0))
         if record is not None:
             record.heading_rate = u
         else:

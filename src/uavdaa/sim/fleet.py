@@ -1,11 +1,12 @@
 """The fast fleet stepper: every vehicle's sensing, DGC decision and motion in compiled loops.
 
 `uavdaa.sim.engine.simulate` is the readable reference (and the test oracle); this module flies
-the same scenarios, for fleets in which every vehicle flies 'dgc' or 'straight', with the same
+the same scenarios, for fleets in which every vehicle flies 'dgc', 'straight', 'apf' or 'pso', with the same
 semantics step for step, and scales to 10 000 vehicles:
 
 * one compiled step (`_step`) does sensing, all decisions (the compiled `dgc_decide` called from a
-  numba loop over vehicles, each vehicle's intruders given as a CSR row), kinematics, metrics and
+  numba loop over vehicles, each vehicle's intruders given as a CSR row; APF's `apf_rate_kernel` on
+  the same row; PSO's `pso_follow_rate` along the plan made before flight), kinematics, metrics and
   arrivals; a compiled run loop (`_run`) repeats it, so a whole flight costs one Python call;
 * **dense sensing** reproduces the engine exactly: the same noise draws from the same
   `numpy.random.Generator` in the same order (observers x targets x 2 positions, then velocities),
@@ -23,16 +24,18 @@ semantics step for step, and scales to 10 000 vehicles:
   applies the exact recognition test to the estimate as in the engine.
 
 Both engines share the setup (`uavdaa.sim.setup`: zones in force, initial headings, step count,
-laws), the arc step (`uavdaa.kinematics.arc_step_kernel`), the straight law
-(`uavdaa.guidance.straight.straight_heading_rate`) and the metrics (`uavdaa.sim.metrics`). What this
-stepper does not fly it refuses by name (`fleet_unsupported`): recorded trajectories, the Kalman
-filter, laws other than DGC and straight (and subclasses of them), sensor dropouts with sparse
+laws), the arc step (`uavdaa.kinematics.arc_step_kernel`), the laws' compiled
+cores (`straight_heading_rate`, `apf_rate_kernel`, `pso_follow_rate`; PSO plans with `PSO.optimise` on
+both) and the metrics (`uavdaa.sim.metrics`). What this stepper does not fly it refuses by name
+(`fleet_unsupported`): recorded trajectories, the Kalman filter, laws other than DGC, straight, APF and
+PSO (and subclasses of them), sensor dropouts with sparse
 sensing. It keeps no decision records (``records`` is empty; the ownship's side switches are counted
 inside the loop), and ``compute_time`` apportions the measured wall time of the run to the vehicles
 by their numbers of decisions. See docs/performance.md.
 """
 from __future__ import annotations
 
+import functools
 import math
 import time as _time
 
@@ -50,6 +53,8 @@ from uavdaa.guidance.dgc import (
     dgc_decide,
     packed_recognised,
 )
+from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
+from uavdaa.guidance.pso import pso_follow_rate
 from uavdaa.guidance.straight import straight_heading_rate
 from uavdaa.kinematics import arc_step_kernel
 from uavdaa.sim.metrics import (
@@ -74,7 +79,10 @@ from uavdaa.sim.spatial import grid_neighbours
 __all__ = ["FleetStepper", "fleet_unsupported", "simulate_batch", "simulate_fleet"]
 
 # vehicle codes
-LAW_DGC, LAW_STRAIGHT = 0, 1
+LAW_DGC, LAW_STRAIGHT, LAW_APF, LAW_PSO = 0, 1, 2, 3
+# layout of a vehicle's row of `aux` (the parameters of the laws other than DGC and straight)
+(APF_K_WAY, APF_K_IN, APF_K_OBS, APF_R0, APF_IN_RANGE, APF_OBS_RANGE, APF_RMAX) = range(7)
+(PSO_R_START, PSO_K, PSO_RMAX, PSO_M, PSO_KNOTS) = range(5)
 SEES_ALL, SEES_OBSTACLES, SEES_NONE = 0, 1, 2
 FILTER_LOWPASS, FILTER_PREDICT, FILTER_NONE = 0, 1, 2
 DENSE, SPARSE = 0, 1
@@ -300,8 +308,9 @@ def _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys, noise, last, rn
 
 @numba.njit(cache=True)
 def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
-                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, sig_iso):
-    """Every active vehicle's decision: the compiled DGC kernel on its CSR row of intruders.
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, sig_iso, aux, poly_c):
+    """Every active vehicle's decision: the compiled DGC kernel on its CSR row of intruders, or the
+    compiled straight, APF (eq. 23, `apf_rate_kernel`) or PSO plan-following (`pso_follow_rate`) law.
 
     The memory of a DGC vehicle is what `DGC.command` keeps: the side it resolved on and the
     object that defined the edge, by a stable key (``prev_key``: vehicle index j >= 0 for an
@@ -325,6 +334,24 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
         if law[i] == LAW_STRAIGHT:
             u[i] = straight_heading_rate(pos[i, 0], pos[i, 1], heading[i], goal[i, 0], goal[i, 1], cfg[CFG_K],
                                          cfg[CFG_RMAX])
+            continue
+        a = aux[i]
+        if law[i] == LAW_PSO:
+            M = int(a[PSO_M])
+            u[i] = pso_follow_rate(pos[i, 0], pos[i, 1], heading[i], goal[i, 0], goal[i, 1], a[PSO_R_START],
+                                   a[PSO_KNOTS:PSO_KNOTS + M + 1], a[PSO_K], a[PSO_RMAX])
+            continue
+        if law[i] == LAW_APF:
+            lo = indptr[i]
+            hi = indptr[i + 1] if sees[i] == SEES_ALL else lo
+            J = 0 if sees[i] == SEES_NONE else poly_c.shape[0]
+            ui = apf_rate_kernel(pos[i, 0], pos[i, 1], heading[i], goal[i, 0], goal[i, 1], nb_pos[lo:hi],
+                                 poly_c[:J, 0], poly_c[:J, 1], poly_c[:J, 2], a[APF_K_WAY], a[APF_K_IN], a[APF_K_OBS],
+                                 a[APF_R0], a[APF_IN_RANGE], a[APF_OBS_RANGE])
+            r = a[APF_RMAX]
+            if r > 0.0:
+                ui = max(-r, min(r, ui))
+            u[i] = ui
             continue
         state[0] = pos[i, 0]
         state[1] = pos[i, 1]
@@ -395,14 +422,14 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
 @numba.njit(cache=True)
 def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row, cfgs, commit,
           prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel, S, Sv,
-          keys, noise, last, own_dobs, own_dveh, rng):
+          keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c):
     """One step k -> k + 1 of engine.simulate's loop for the whole fleet; returns the pair state."""
     n = pos.shape[0]
     dt = P[P_DT]
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
     deciding = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        deciding[i] = law[i] == LAW_DGC and sees[i] == SEES_ALL
+        deciding[i] = (law[i] == LAW_DGC or law[i] == LAW_APF) and sees[i] == SEES_ALL
     if mode == DENSE:
         indptr, idx, nb_pos, nb_vel = _sense_dense(k, P, pos, vel, observer, obs_row, active, deciding, e_pos, e_vel,
                                               rng)
@@ -413,7 +440,7 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
         indptr, idx, nb_pos, nb_vel, keys, noise, last = _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys,
                                                                   noise, last, rng)
     _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
-                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, P[P_SIG_ISO])
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, P[P_SIG_ISO], aux, poly_c)
     rmax = P[P_RMAX]
     # kinematics: the one arc step of both engines
     for i in range(n):
@@ -445,7 +472,7 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
 @numba.njit(cache=True)
 def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, sees, observer, obs_row, cfgs,
          commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel,
-         S, Sv, keys, noise, last, own_dobs, own_dveh, rng):
+         S, Sv, keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c):
     """Steps until every vehicle that must arrive has, or the time limit; returns (k, pair state)."""
     steps_max = int(P[P_STEPS])
     n = pos.shape[0]
@@ -459,7 +486,8 @@ def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, s
             break
         keys, noise, last = _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row,
                                   cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y,
-                                  poly_off, poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng)
+                                  poly_off, poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng,
+                                  aux, poly_c)
         k += 1
     return k, keys, noise, last
 
@@ -469,22 +497,23 @@ FLEET_FILTERS = ("lowpass", "lowpass-predict", "none")
 
 
 def _fleet_code(law):
-    """LAW_DGC or LAW_STRAIGHT for the laws the stepper compiles (exactly those classes), else None."""
+    """The code of a law the stepper compiles (exactly the classes DGC, Straight, APF and PSO), else None."""
+    from uavdaa.guidance.apf import APF
     from uavdaa.guidance.dgc import DGC
+    from uavdaa.guidance.pso import PSO
     from uavdaa.guidance.straight import Straight
 
-    if type(law) is DGC:
-        return LAW_DGC
-    if type(law) is Straight:
-        return LAW_STRAIGHT
-    return None
+    return {DGC: LAW_DGC, Straight: LAW_STRAIGHT, APF: LAW_APF, PSO: LAW_PSO}.get(type(law))
+
+
+FLEET_LAWS = "'dgc', 'straight', 'apf' and 'pso'"
 
 
 def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_overrides=None, fleet_law_overrides=None,
                       sensing="auto") -> str | None:
     """None when the fleet stepper can fly the scenario, else the feature it cannot fly, by name.
 
-    It flies DGC and straight (`uavdaa.DGC`, `Straight` objects or their names), the 'lowpass',
+    It flies DGC, straight, APF and PSO (`uavdaa.DGC`, `Straight`, `APF`, `PSO` objects or their names), the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
     filter, turn-rate limits and fleets of any size; not recorded trajectories, the Kalman filter,
     other laws, or decision records.
@@ -500,7 +529,12 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
                             fleet_law_overrides=fleet_law_overrides)
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
         if _fleet_code(law) is None:
-            return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies 'dgc' and 'straight')"
+            return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
+    own_filter = sc.parameters.sensor.filter
+    if own_filter not in FLEET_FILTERS and any(c == LAW_PSO and v.sees == "all" for c, v in
+                                               zip(map(_fleet_code, resolved.objects), sc.vehicles)):
+        # PSO's forecast flies the others with the scenario's own filter, as the step loop's does
+        return f"a PSO traffic forecast with the scenario's filter {own_filter!r}"
     if sc.parameters.sensor.dropout > 0 and _sensing_mode(sensing, len(sc.vehicles)) == "sparse":
         return "parameters.sensor.dropout with sparse sensing (dense sensing, up to 64 vehicles, has it)"
     return None
@@ -531,12 +565,29 @@ class _Packed:
                                 fleet_law_overrides=fleet_law_overrides)
         self.guidance = resolved.names
         sees_code = {"all": SEES_ALL, "obstacles": SEES_OBSTACLES, "none": SEES_NONE}
+        self.laws = resolved.objects
         self.law = np.array([_fleet_code(law) for law in resolved.objects], dtype=np.int64)
         self.sees = np.array([sees_code[v.sees] for v in sc.vehicles], dtype=np.int64)
         cfgs = np.zeros((n, CFG_SIZE))
         commit = np.zeros(n, dtype=np.bool_)
+        widths = [PSO_KNOTS + law.params["n_knots"] + 1 for law, c in zip(resolved.objects, self.law) if c == LAW_PSO]
+        aux = np.zeros((n, max([APF_RMAX + 1] + widths)))
         cache = {}
         for i, law in enumerate(resolved.objects):
+            if self.law[i] == LAW_APF:
+                q = law.params
+                r = q["turn_rate_limit"]
+                aux[i, :APF_RMAX + 1] = (q["k_way"], q["k_in"], q["k_obs"], q["R0"], q["intruder_range"],
+                                         q["obstacle_range"], float(r) if r is not None else 0.0)
+            elif self.law[i] == LAW_PSO:  # the plan (R_start, knots) is made by FleetStepper
+                q = law.params
+                r = q["turn_rate_limit"]
+                aux[i, [PSO_K, PSO_RMAX, PSO_M]] = (q["K"], float(r) if r is not None else 0.0, q["n_knots"])
+            if self.law[i] in (LAW_APF, LAW_PSO):
+                c = np.zeros(CFG_SIZE)
+                c[CFG_RC] = law.params["intruder_range"] if self.law[i] == LAW_APF else 0.0
+                cfgs[i] = c
+                continue
             if id(law) not in cache:
                 if self.law[i] == LAW_DGC:
                     cache[id(law)] = law.kernel_config()
@@ -551,6 +602,7 @@ class _Packed:
             cfgs[i], commit[i] = cache[id(law)]
         self.cfgs = cfgs
         self.commit = commit
+        self.aux = aux
         self.speed = np.array([v.speed for v in sc.vehicles], dtype=float)
         self.pos0 = np.array([v.start for v in sc.vehicles], dtype=float).reshape(n, 2)
         self.goal = np.ascontiguousarray(np.array([v.goal for v in sc.vehicles], dtype=float).reshape(n, 2))
@@ -566,6 +618,7 @@ class _Packed:
         self.poly_y = np.ascontiguousarray(polys.y, dtype=float)
         self.poly_off = np.ascontiguousarray(polys.offsets, dtype=np.int64)
         self.poly_rc = np.ascontiguousarray(polys.recognition_range, dtype=float)
+        self.poly_c = np.ascontiguousarray(np.stack(obstacle_circles(polys), axis=1)).reshape(len(polys), 3)
         kind = filter or p.sensor.filter
         self.filter = kind
         fcode = {"lowpass": FILTER_LOWPASS, "lowpass-predict": FILTER_PREDICT, "none": FILTER_NONE}[kind]
@@ -580,7 +633,9 @@ class _Packed:
         keep = math.ceil(math.log(KEEP_CORRELATION) / math.log(b)) if 0.0 < b < 1.0 else 0
         s2 = np.float64(p.sensor.sigma) ** 2
         sig_iso = float(np.sqrt(np.sqrt(np.clip(s2, 0, None) * np.clip(s2, 0, None))))
-        ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] == LAW_DGC]
+        # sparse sensing hands an observer the targets within this range (plus noise margins): the
+        # farthest any of its laws looks (DGC's recognition range, APF's repulsion range)
+        ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] in (LAW_DGC, LAW_APF)]
         rc = float(max(ranges or [p.recognition_range_intruder]))
         P = np.zeros(P_SIZE)
         P[P_DT] = dt
@@ -609,7 +664,7 @@ class FleetStepper:
     Parameters
     ----------
     scenario : Scenario or dict
-        Every vehicle flies 'dgc' or 'straight' (see `fleet_unsupported`).
+        Every vehicle flies 'dgc', 'straight', 'apf' or 'pso' (see `fleet_unsupported`).
     seed, rng, method, laws, law_overrides, fleet_law_overrides, filter
         As `uavdaa.simulate`.
     sensing : {'auto', 'dense', 'sparse'}
@@ -651,9 +706,39 @@ class FleetStepper:
         self.own_dveh = np.full(n, np.nan)
         self.k = 0
         self.wall_time = 0.0
+        self.aux = pk.aux.copy()
+        self.extra_compute = np.zeros(n)  # PSO's planning, booked to its vehicle as the step loop times it
+        for i in np.flatnonzero(pk.law == LAW_PSO):
+            self._plan(int(i))
         own_sep = step_metrics(self.pos, self.active, np.ones(n, dtype=np.bool_), pk.poly_x, pk.poly_y, pk.poly_off,
                                A, self.own_dobs, self.own_dveh, pk.mode == DENSE, pk.P[P_PAIR_H])
         self.initial_separation_lost = bool(own_sep < pk.P[P_R0])
+
+    def _plan(self, i):
+        """Vehicle ``i``'s PSO plan before flight, as the step loop makes it: `PSO.reset` with the
+        traffic forecast and the law's own generator, then `PSO.optimise` from the start (timed)."""
+        from uavdaa.guidance.base import EMPTY_POLYGONS, OwnState, Perception
+        from uavdaa.sim.forecast import forecast_traffic
+        from uavdaa.sim.setup import law_rng
+
+        pk = self._pk
+        sc = self.scenario
+        law = pk.laws[i]
+        sees = sc.vehicles[i].sees
+        own = OwnState(position=self.pos[i].copy(), heading=float(self.heading[i]), speed=float(pk.speed[i]),
+                       goal=pk.goal[i].copy(), time=0.0)
+        world = Perception(polygons=EMPTY_POLYGONS if sees == "none" else pk.polys)
+        forecast = None
+        if sees == "all":
+            def forecast():
+                return forecast_traffic(sc, i, pk.guidance, seed=self.seed, laws=pk.laws,
+                                        simulate=functools.partial(_forecast_flight, sensing=pk.sensing))
+        context = law.reset(own, world, rng=law_rng(self.seed, i), forecast=forecast)
+        t0 = _time.perf_counter()
+        plan, _ = law.optimise(own, context)
+        self.extra_compute[i] += _time.perf_counter() - t0
+        self.aux[i, PSO_R_START] = plan.R_start
+        self.aux[i, PSO_KNOTS:PSO_KNOTS + len(plan.knots)] = plan.knots
 
     @property
     def n(self) -> int:
@@ -685,7 +770,8 @@ class FleetStepper:
             self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active, pk.law, pk.sees,
             pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at,
             self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel,
-            self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng)
+            self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng, self.aux,
+            pk.poly_c)
         self.wall_time += _time.perf_counter() - t0
         self.k += 1
         return self
@@ -708,7 +794,7 @@ class FleetStepper:
                 pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
                 self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off,
                 pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last,
-                self.own_dobs, self.own_dveh, self.rng)
+                self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c)
             self.wall_time += _time.perf_counter() - t0
             return self.result()
         hist = None
@@ -746,7 +832,7 @@ class FleetStepper:
         guided = [i for i in range(pk.n) if pk.must_arrive[i]]
         return metrics_dict(sc, method=pk.guidance[0], seed=self.seed, engine="fleet", A=self.A,
                             arrived_at=self.arrived_at, steps=self.k, dt=float(pk.P[P_DT]), decisions=self.decisions,
-                            compute_time=self.decisions * share, guided=guided,
+                            compute_time=self.decisions * share + self.extra_compute, guided=guided,
                             initial_separation_lost=self.initial_separation_lost)
 
     def result(self, hist=None) -> SimResult:
@@ -777,13 +863,20 @@ class FleetStepper:
             positions=pos, estimates=np.full((T, n, 2), np.nan) if hist is not None else np.full((1, n, 2), np.nan),
             estimate_sigma=np.full((T, n), np.nan), headings=head, commands=cmd, distance_obstacles=dobs,
             distance_vehicles=dveh, records=[], arrived_at=self.arrived_at.copy(),
-            compute_time=self.decisions * share, decisions=self.decisions.copy(),
+            compute_time=self.decisions * share + self.extra_compute, decisions=self.decisions.copy(),
             fleet_min_obstacles=float(self.A[A_FLEET_OBS]), fleet_min_vehicles=float(self.A[A_FLEET_VEH]),
             time_separation_lost=float(self.A[A_LOST]), initial_separation_lost=self.initial_separation_lost,
             guidance=pk.guidance, obstacle_names=tuple(pk.polys.names), engine="fleet",
         )
         res._metrics = self.metrics()
         return res
+
+
+def _forecast_flight(scenario, *, seed, record_decisions=False, laws=None, sensing="auto") -> SimResult:
+    """A forecast flight for PSO's planner (`uavdaa.sim.forecast`) on this stepper, every step recorded:
+    with dense sensing the positions the step loop's forecast gives (`fleet_unsupported` has checked
+    that it can fly it)."""
+    return FleetStepper(scenario, seed=seed, laws=laws, sensing=sensing).run(record=True)
 
 
 def simulate_fleet(scenario, *, seed=0, rng=None, method=None, laws=None, law_overrides=None, fleet_law_overrides=None,
