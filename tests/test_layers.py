@@ -6,9 +6,11 @@ The layers, lowest first (docs: README.md, "Design"):
 - the maths: ``geometry``, ``risk``, ``kinematics`` (``sim/kinematics.py``) and ``guidance``, pure
   NumPy / SciPy / Numba on SI floats (no I/O, no plotting, no Dask; checked on their third-party
   imports too);
-- ``scenario.model`` (the typed `Scenario` and its validation), then the rest of ``scenario`` (the file
+- ``scenario.model`` (the typed `Scenario`, its validation, the zone policy and the ``dynamics`` / ``wind``
+  keys of ``scenario.flight``), then the rest of ``scenario`` (the file
   format, built-ins, loading, importers);
-- ``sim``: takes a `Scenario` (it may import ``scenario.model``, never the loading);
+- ``dynamics``: vehicles flown by JSBSim and the wind's drift (it may use the scenario's projection);
+- ``sim``: takes a `Scenario` (it may import ``scenario.model`` and ``dynamics``, never the loading);
 - ``api``: the package's ``__init__`` (the curated public API over the layers below);
 - ``viz``, then ``experiments``, then ``bench`` (anything but the CLI), then ``cli``.
 
@@ -34,7 +36,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "uavdaa"
 
 MATHS = {"geometry", "risk", "kinematics", "guidance"}
-BELOW_VIZ = MATHS | {"files", "scenario.model", "scenario", "sim", "api"}
+BELOW_VIZ = MATHS | {"files", "scenario.model", "scenario", "dynamics", "sim", "api"}
 # layer -> the layers its modules may import (besides their own)
 ALLOWED = {
     "errors": set(),
@@ -45,8 +47,10 @@ ALLOWED = {
     "guidance": {"geometry", "risk", "kinematics"},
     "scenario.model": MATHS,
     "scenario": MATHS | {"files", "scenario.model"},
-    "sim": MATHS | {"files", "scenario.model"},
-    "api": MATHS | {"files", "scenario.model", "scenario", "sim"},
+    # vehicle dynamics beyond the unicycle (JSBSim, wind): the step loop moves vehicles with it
+    "dynamics": MATHS | {"files", "scenario.model", "scenario"},
+    "sim": MATHS | {"files", "scenario.model", "dynamics"},
+    "api": MATHS | {"files", "scenario.model", "scenario", "dynamics", "sim"},
     "viz": BELOW_VIZ,
     "experiments": BELOW_VIZ | {"viz"},
     # the doors to the outside: MAVLink autopilots, Gymnasium / PettingZoo
@@ -99,7 +103,7 @@ def layer_of(module: str) -> str | None:
         return "errors"  # the one validation error type: a leaf every layer may raise
     if module == "uavdaa.numba_cache":
         return "files"  # a leaf: numba's cache keyed on the package's sources, imported first by uavdaa
-    if module in ("uavdaa.scenario.model", "uavdaa.scenario.zonepolicy"):
+    if module in ("uavdaa.scenario.model", "uavdaa.scenario.zonepolicy", "uavdaa.scenario.flight"):
         return "scenario.model"  # the typed Scenario and the zone policy it validates: no I/O
     return parts[1] if parts[1] in ALLOWED else None
 

@@ -15,6 +15,7 @@ import numpy as np
 from uavdaa.errors import ValidationError
 from uavdaa.geometry.polygon import point_in_polygon, polygon_is_simple
 from uavdaa.guidance.registry import SCRIPTED, is_law_name, law_names
+from uavdaa.scenario.flight import Dynamics, Wind, check_frames, parse_dynamics, parse_wind, wind_to_dict
 from uavdaa.scenario.zonepolicy import ZonesPolicy, applies_at, blocks, parse_applicability, parse_datetime, parse_policy
 
 FORMAT = "uavdaa-scenario/1"
@@ -75,6 +76,7 @@ class Parameters:
     side_rule: str = "waypoint"
     altitude: float | None = None
     sensor: SensorParams = field(default_factory=SensorParams)
+    wind: Wind | None = None  # None: calm (uavdaa.scenario.flight)
 
     def __post_init__(self):
         if self.nmac_radius is None:
@@ -113,6 +115,7 @@ class Vehicle:
     sees: str = "all"
     heading: float | None = None
     trajectory: Trajectory | None = None
+    dynamics: Dynamics | None = None  # None: the unicycle (uavdaa.scenario.flight)
 
 
 @dataclass(frozen=True)
@@ -245,7 +248,7 @@ def _sensor(d, path):
 def _parameters(d, path="parameters"):
     allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
                "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
-               "side_rule", "altitude", "sensor")
+               "side_rule", "altitude", "sensor", "wind")
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
@@ -264,6 +267,7 @@ def _parameters(d, path="parameters"):
         side_rule=_string(d.get("side_rule", "waypoint"), f"{path}.side_rule", ("waypoint", "heading")),
         altitude=_number(d.get("altitude"), f"{path}.altitude", allow_none=True),
         sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
+        wind=parse_wind(d.get("wind"), f"{path}.wind", _number),
     )
     if p.dt > p.time_limit:
         _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
@@ -335,7 +339,7 @@ def _trajectory(d, path):
 
 
 def _vehicle(d, path):
-    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory")
+    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory", "dynamics")
     _check_keys(d, path, allowed, required=("id",))
     vid = _string(d["id"], f"{path}.id")
     guidance = _string(d.get("guidance", "dgc"), f"{path}.guidance")
@@ -361,10 +365,13 @@ def _vehicle(d, path):
         goal = _point(d["goal"], f"{path}.goal")
         speed = _number(d["speed"], f"{path}.speed", positive=True, maximum=1e4, minimum_positive=1e-3)
     hd = _number(d.get("heading_deg"), f"{path}.heading_deg", allow_none=True)
+    dyn = parse_dynamics(d.get("dynamics"), f"{path}.dynamics", _number)
+    if dyn is not None and traj is not None:
+        _fail(f"{path}.dynamics", "a scripted vehicle flies its recorded trajectory and has no dynamics")
     return Vehicle(
         id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
         sees=_string(d.get("sees", "all"), f"{path}.sees", SEES),
-        heading=math.radians(hd) if hd is not None else None, trajectory=traj,
+        heading=math.radians(hd) if hd is not None else None, trajectory=traj, dynamics=dyn,
     )
 
 
@@ -417,6 +424,9 @@ def _scenario_from_dict(d):
     if not isinstance(veh_raw, list) or not veh_raw:
         _fail("vehicles", "expected a non-empty list (the first vehicle is the ownship)")
     vehicles = tuple(_vehicle(v, f"vehicles[{i}]") for i, v in enumerate(veh_raw))
+    for i, v in enumerate(vehicles):
+        if v.dynamics is not None:
+            check_frames(v.dynamics, params.dt, f"vehicles[{i}].dynamics")
     ids = set()
     for i, v in enumerate(vehicles):
         if v.id in ids:
@@ -456,6 +466,8 @@ def scenario_to_dict(s: Scenario) -> dict:
                   recognition_range_obstacle_factor=p.recognition_range_obstacle_factor,
                   capture_radius=p.capture_radius, time_limit=p.time_limit, turn_rate_limit=p.turn_rate_limit,
                   side_rule=p.side_rule, altitude=p.altitude, sensor=sensor)
+    if p.wind is not None:
+        params["wind"] = wind_to_dict(p.wind)
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}
@@ -476,6 +488,8 @@ def scenario_to_dict(s: Scenario) -> dict:
             vd.update(start=v.start.tolist(), goal=v.goal.tolist(), speed=v.speed)
             if v.heading is not None:
                 vd["heading_deg"] = math.degrees(v.heading)
+            if v.dynamics is not None:
+                vd["dynamics"] = v.dynamics.to_dict()
         vehicles.append(vd)
     d = {"format": FORMAT, "name": s.name}
     if s.about:

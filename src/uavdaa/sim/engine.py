@@ -13,6 +13,7 @@ import time as _time
 
 import numpy as np
 
+from uavdaa.dynamics import make_flight
 from uavdaa.guidance.base import OwnState, Perception, PolygonSet
 from uavdaa.guidance.registry import SCRIPTED
 from uavdaa.kinematics import arc_step_inplace
@@ -64,6 +65,8 @@ class Simulation:
         for i, v in enumerate(sc.vehicles):
             if v.trajectory is not None:
                 self._set_from_track(i, 0.0)
+        # JSBSim vehicles and wind (uavdaa.dynamics); None: the unicycle's arc step, as always
+        self.flight = make_flight(sc, self.pos, self.heading, self.speed, self.vel, seed)
         self.observers = [i for i in range(n) if self.sees[i] == "all" and not self.scripted[i]]
         self._obs_row = {i: r for r, i in enumerate(self.observers)}
         self.filt = make_filter(filter or p.sensor.filter, (len(self.observers), n), dt, p.sensor)
@@ -231,7 +234,10 @@ class Simulation:
         if rmax is not None:
             u = np.clip(u, -rmax, rmax)
         self.cmd_hist[k] = np.where(self.active, u, np.nan)
-        arc_step_inplace(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving, self.dt)
+        if self.flight is None:
+            arc_step_inplace(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving, self.dt)
+        else:
+            self.flight.step(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving)
         t = (k + 1) * self.dt
         if self._has_tracks:
             for i in np.flatnonzero(self.active & self.scripted):

@@ -39,6 +39,7 @@ import time as _time
 import numba
 import numpy as np
 
+from uavdaa.dynamics import fleet_refusal
 from uavdaa.guidance.dgc import (
     CFG_DT,
     CFG_K,
@@ -487,9 +488,12 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     It flies DGC and straight (`uavdaa.DGC`, `Straight` objects or their names), the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
     filter, turn-rate limits and fleets of any size; not recorded trajectories, the Kalman filter,
-    other laws, or decision records.
+    other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`).
     """
     sc = scenario
+    why = fleet_refusal(sc)  # JSBSim vehicles, wind
+    if why is not None:
+        return why
     kind = filter or sc.parameters.sensor.filter
     if kind not in FLEET_FILTERS:
         return f"filter {kind!r} (the fleet stepper has {', '.join(map(repr, FLEET_FILTERS))})"

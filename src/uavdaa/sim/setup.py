@@ -6,7 +6,7 @@ start from `setup`, so a scenario feature decided here holds on both paths.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -61,6 +61,17 @@ def law_rng(seed: int, index: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(LAW_STREAM_KEY, int(index))))
 
 
+def vehicle_parameters(scenario, index: int):
+    """The parameters vehicle ``index``'s law is configured from: the scenario's, with a JSBSim vehicle's
+    ``turn_rate_limit`` g tan(bank limit) / V when the scenario gives none and the law is to know it."""
+    p = scenario.parameters
+    v = scenario.vehicles[index]
+    d = v.dynamics
+    if d is None or p.turn_rate_limit is not None or not d.law_knows_limit:
+        return p
+    return replace(p, turn_rate_limit=d.turn_rate_limit(v.speed))
+
+
 @dataclass(frozen=True)
 class Laws:
     """The law of every vehicle: ``names[i]`` ('scripted' for a recorded track) and ``objects[i]`` (None then)."""
@@ -111,20 +122,21 @@ def resolve_laws(scenario, *, method=None, laws=None, law_overrides=None, fleet_
         kw = dict(fleet_ov.get(name, {})) if isinstance(g, str) else {}
         if i == 0 and law_overrides:
             kw.update(law_overrides)
+        params = vehicle_parameters(scenario, i)
         if isinstance(g, str):
-            key = (g, tuple(sorted(kw.items(), key=lambda t: t[0])))
+            key = (g, tuple(sorted(kw.items(), key=lambda t: t[0])), params.turn_rate_limit)
             try:
                 hash(key)
             except TypeError:
                 key = None
             if key is None or key not in cache:
-                law = make_law(g, scenario.parameters, **kw)
+                law = make_law(g, params, **kw)
                 if key is not None:
                     cache[key] = law
             else:
                 law = cache[key]
         else:
-            law = make_law(g, scenario.parameters, **kw)
+            law = make_law(g, params, **kw)
         for member in ("command", "reset"):
             if not callable(getattr(law, member, None)):
                 raise TypeError(f"vehicles[{i}] ('{vs[i].id}'): law {name!r} has no {member}() method (a law implements "
