@@ -95,22 +95,21 @@ class JSBSimAircraft:
         fdm.set_dt(self.frame_dt)
         pm = self._pm = fdm.get_property_manager()
         fdm["simulation/randomseed"] = int(seed) % (2 ** 31 - 1)
-        if wind is not None:
-            we, wn = wind.vector()
-            fdm["atmosphere/wind-north-fps"] = wn / FT
-            fdm["atmosphere/wind-east-fps"] = we / FT
-            if wind.severity > 0:
-                fdm["atmosphere/turb-type"] = 3  # Milspec: Dryden spectrum, MIL-F-8785C intensities
-                fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = wind.w20 / FT
-                fdm["atmosphere/turbulence/milspec/severity"] = wind.severity
         lon, lat = projection.inverse(float(position[0]), float(position[1]))
         fdm["ic/lat-geod-deg"] = float(lat)
         fdm["ic/long-gc-deg"] = float(lon)
         fdm["ic/terrain-elevation-ft"] = 0.0
         fdm["ic/h-agl-ft"] = dynamics.altitude / FT
+        we, wn = wind.vector() if wind is not None else (0.0, 0.0)
+        if wind is not None and wind.speed > 0.0:
+            # JSBSim's initial wind: its magnitude and the direction it blows towards (deg from north)
+            fdm["ic/vw-mag-fps"] = wind.speed / FT
+            fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(we, wn)) % 360.0
         fdm["ic/psi-true-deg"] = (90.0 - math.degrees(heading)) % 360.0
-        fdm["ic/vt-fps"] = self.speed_c / FT
-        fdm["ic/gamma-deg"] = 0.0
+        # the velocity over the ground of the air velocity along the heading plus the wind: no sideslip
+        fdm["ic/vn-fps"] = (self.speed_c * math.sin(heading) + wn) / FT
+        fdm["ic/ve-fps"] = (self.speed_c * math.cos(heading) + we) / FT
+        fdm["ic/vd-fps"] = 0.0
         if not fdm.run_ic():
             raise ValidationError(f"{where}: JSBSim could not initialise {dynamics.aircraft!r}")
         fdm["propulsion/set-running"] = -1
@@ -120,6 +119,10 @@ class JSBSimAircraft:
         except jsbsim.TrimFailureError:
             raise ValidationError(f"{where}: JSBSim cannot trim {dynamics.aircraft!r} in level flight at "
                                   f"{self.speed_c:g} m/s and {dynamics.altitude:g} m") from None
+        if wind is not None and wind.severity > 0:
+            fdm["atmosphere/turb-type"] = 3  # Milspec: Dryden spectrum, MIL-F-8785C intensities
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = wind.w20 / FT
+            fdm["atmosphere/turbulence/milspec/severity"] = wind.severity
         self.throttle0 = fdm["fcs/throttle-cmd-norm"]
         self.elevator0 = fdm["fcs/elevator-cmd-norm"]
         self.theta0 = fdm["attitude/theta-rad"]
