@@ -8,7 +8,7 @@ several repetitions (the machine may be shared); its spread over the repetitions
 max, in the value's unit) is in ``details.spread`` and in the table.
 
 Groups: ``pc``, ``decision``, ``intruders``, ``fleet-10``, ``fleet-100``, ``fleet-1000``,
-``fleet-10000``, ``campaign``, ``campaign-engine``, ``bluesky``. See benchmarks/README.md and
+``fleet-10000``, ``campaign``, ``campaign-engine``, ``bluesky``, ``jsbsim``. See benchmarks/README.md and
 docs/performance.md.
 """
 from __future__ import annotations
@@ -29,7 +29,7 @@ from uavdaa.errors import ValidationError
 
 TAG = "UAVDAA-BENCH "
 GROUPS = ("pc", "decision", "intruders", "fleet-10", "fleet-100", "fleet-1000", "fleet-10000", "campaign",
-          "campaign-engine", "bluesky")
+          "campaign-engine", "bluesky", "jsbsim")
 QUICK_SKIP = ("fleet-10000",)
 MiB = 1024.0 * 1024.0
 
@@ -483,6 +483,47 @@ def group_campaign_engine(quick=False):
                     how="uavdaa.sim.simulate (the readable reference loop), one core")]
 
 
+def jsbsim_encounter(dynamics=None) -> dict:
+    """A head-on encounter at 42 m/s (R0 150 m), the ownship a unicycle or flown by ``dynamics``."""
+    own = {"id": "own", "start": [-3000.0, 0.0], "goal": [3000.0, 0.0], "speed": 42.0}
+    if dynamics is not None:
+        own["dynamics"] = dynamics
+    return {"format": "uavdaa-scenario/1", "name": "jsbsim-head-on",
+            "parameters": {"R0": 150.0, "recognition_range_intruder": 750.0, "capture_radius": 15.0,
+                           "time_limit": 200.0, "sensor": {"sigma": 10.0}},
+            "vehicles": [own, {"id": "in", "start": [3000.0, 30.0], "goal": [-3000.0, 30.0], "speed": 42.0,
+                               "guidance": "straight", "sees": "none"}]}
+
+
+def group_jsbsim(quick=False):
+    """One step of the readable loop with a JSBSim c172x ownship (12 frames at 120 Hz) beside the unicycle's."""
+    try:
+        import jsbsim  # noqa: F401
+    except ImportError:
+        return [_na("jsbsim.step.c172x", "JSBSim is not installed (pip install 'uavdaa[jsbsim]')")]
+    from uavdaa.sim.engine import Simulation
+
+    steps = 100 if quick else 400
+    out = {}
+    for key, dyn in (("unicycle", None), ("c172x", {"model": "jsbsim", "aircraft": "c172x"})):
+        sims = [Simulation(jsbsim_encounter(dyn), record_decisions=False) for _ in range(3)]
+        times = []
+        for sim in sims:
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                sim.step()
+            times.append((time.perf_counter() - t0) / steps)
+        out[key] = np.array(times)
+    ratio = float(out["c172x"].min() / out["unicycle"].min())
+    return [_result("jsbsim.step.unicycle", 1e6 * float(out["unicycle"].min()), "us", spread_of=1e6 * out["unicycle"],
+                    how="Simulation(head-on encounter, 2 vehicles).step(), the ownship a unicycle (DGC deciding)"),
+            _result("jsbsim.step.c172x", 1e6 * float(out["c172x"].min()), "us", spread_of=1e6 * out["c172x"],
+                    ratio_to_unicycle=ratio, frames_per_step=12,
+                    how="the same step with the ownship flown by JSBSim's c172x (12 frames at 120 Hz per 0.1 s "
+                        "step, the inner loop in Python)"),
+            _result("jsbsim.step.ratio", ratio, "x unicycle", how="c172x step / unicycle step (best of 3 runs)")]
+
+
 # ----------------------------------------------------------------------------- BlueSky peer
 def bluesky_ring(n, *, dtlook=20.0, time_limit=None, workdir=None):
     """Fly ring(n) (without obstacles) in BlueSky: state-based detection, MVP resolution.
@@ -633,6 +674,8 @@ def run_group(name, quick=False):
         res = group_campaign_engine(quick)
     elif name == "bluesky":
         res = group_bluesky(quick)
+    elif name == "jsbsim":
+        res = group_jsbsim(quick)
     else:
         raise ValidationError(f"unknown benchmark group {name!r} (known: {', '.join(GROUPS)})")
     peak = _maxrss_mib()

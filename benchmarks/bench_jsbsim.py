@@ -1,0 +1,152 @@
+"""DGC flying a unicycle vs JSBSim aircraft, in calm air and in wind: separation, flight time, losses.
+
+Usage: python benchmarks/bench_jsbsim.py [--quick] [--json FILE]
+
+The encounters: the paper's single scenario ('paper': three zones, one DGC intruder) and held-out
+draws of the open-sky family of the tests (`uavdaa.envs.EncounterFamily`, seeds 1601-1604 with one
+intruder and 1605-1606 with two), every length (positions, zones, R0, NMAC radius, recognition
+range, capture radius, sensor sigmas) and speed scaled by k = V_aircraft / 14 m/s, so that the
+unicycle flies the same encounter in the same time (R0 is the paper's 50 m times k, not the
+``well_clear`` preset). The ownship flies a unicycle, the c172x (its own roll autopilot) or the J3Cub
+(our roll loop), with the turn-rate limit g tan(30 deg) / V known to the law or not; the other
+vehicles are unicycles; 'unicycle-limited' is the unicycle flying that limit (scenario
+``turn_rate_limit``), the limit without the roll dynamics. Wind: calm, or 10 m/s from 300 deg with moderate turbulence (JSBSim's
+Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
+"""
+import argparse
+import copy
+import json
+import sys
+import time
+
+import math
+
+import _setup  # noqa: F401
+import numpy as np
+
+from uavdaa.envs.families import EncounterFamily
+from uavdaa.scenario.builtin import builtin_dict
+from uavdaa.scenario.flight import G
+from uavdaa.sim.engine import simulate
+
+PAPER_SPEED = 14.0
+AIRCRAFT = {"c172x": 42.0, "J3Cub": 28.0}
+WINDS = {"calm": None, "wind": {"speed": 10.0, "direction_deg": 300.0, "turbulence": "moderate"}}
+
+
+def scaled(d, k):
+    """Scenario dict ``d`` with every length and speed times ``k`` (times unchanged)."""
+    d = copy.deepcopy(d)
+    p = d.setdefault("parameters", {})
+    p.setdefault("R0", 50.0)
+    for key in ("R0", "nmac_radius", "recognition_range_intruder", "capture_radius"):
+        if p.get(key) is not None:
+            p[key] *= k
+    p.setdefault("recognition_range_intruder", 250.0 * k)
+    p.setdefault("capture_radius", 5.0 * k)
+    s = p.setdefault("sensor", {})
+    s["sigma"] = s.get("sigma", 50.0) * k
+    for key in ("velocity_sigma", "accel_sigma"):
+        if s.get(key):
+            s[key] *= k
+    for o in d.get("obstacles", []):
+        o["vertices"] = [[x * k, y * k] for x, y in o["vertices"]]
+    for v in d["vehicles"]:
+        v["start"] = [c * k for c in v["start"]]
+        v["goal"] = [c * k for c in v["goal"]]
+        v["speed"] *= k
+    return d
+
+
+def encounters(quick):
+    out = [("paper", builtin_dict("paper"))]
+    seeds = [(1601, 1), (1602, 1), (1603, 1), (1604, 1), (1605, 2), (1606, 2)]
+    for seed, n in seeds[: 2 if quick else None]:
+        out.append((f"family-{seed}", EncounterFamily(intruders=n)(np.random.default_rng(seed))))
+    return out
+
+
+def configs():
+    for aircraft, V in AIRCRAFT.items():
+        yield aircraft, V, "unicycle", None
+        # the unicycle with the aircraft's turn-rate limit (the law's and the vehicle's): the limit alone,
+        # without roll dynamics
+        yield aircraft, V, "unicycle-limited", None
+        for knows in (True, False):
+            yield aircraft, V, aircraft, {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": knows}
+
+
+def run(quick=False):
+    rows = []
+    for name, base in encounters(quick):
+        for aircraft, V, model, dyn in configs():
+            k = V / PAPER_SPEED
+            for wname, wind in WINDS.items():
+                d = scaled(base, k)
+                if wind is not None:
+                    d["parameters"]["wind"] = wind
+                if dyn is not None:
+                    d["vehicles"][0]["dynamics"] = dyn
+                if model == "unicycle-limited":
+                    d["parameters"]["turn_rate_limit"] = G * math.tan(math.radians(30.0)) / V
+                t0 = time.perf_counter()
+                res = simulate(d, seed=0)
+                m = res.metrics()
+                resolving = [r for r in res.records if r.status == "resolving"]
+                rows.append({
+                    "encounter": name, "scale": aircraft, "k": k, "R0": 50.0 * k, "model": model,
+                    "limit_known": None if dyn is None else dyn["law_knows_limit"], "air": wname,
+                    "min_sep_m": m["min_separation_m"], "min_sep_R0": m["min_separation_m"] / (50.0 * k),
+                    "flight_time_s": m["flight_time_s"], "arrived": m["arrived"],
+                    "los": m["loss_of_separation"], "time_lost_s": m["time_separation_lost_s"],
+                    "wall_s": time.perf_counter() - t0,
+                    # share of the ownship's resolving decisions whose geometry Theorem 3 covers
+                    "theorem3": (sum(3 in r.theorems for r in resolving) / len(resolving)) if resolving else None,
+                })
+                r = rows[-1]
+                print(f"{name:12s} {model:8s} known={r['limit_known']!s:5s} {wname:5s} min/R0={r['min_sep_R0']:.3f} "
+                      f"t={r['flight_time_s']} los={r['los']} th3={r['theorem3']} ({r['wall_s']:.1f} s)", file=sys.stderr, flush=True)
+    return rows
+
+
+def summary(rows):
+    """Per aircraft, air and knowledge: losses, worst and mean min separation / R0, the goal's check."""
+    uni = {(r["encounter"], r["scale"], r["air"]): r for r in rows if r["model"] == "unicycle"}
+    out = []
+    keys = sorted({(r["scale"], r["model"], r["limit_known"], r["air"]) for r in rows},
+                  key=lambda t: (t[0], t[1] != "unicycle", t[3], not t[2]))
+    for scale, model, known, air in keys:
+        rs = [r for r in rows if (r["scale"], r["model"], r["limit_known"], r["air"]) == (scale, model, known, air)]
+        tol = 0.02 if air == "calm" else 0.05
+        kept = [r for r in rs if uni[(r["encounter"], scale, air)]["min_sep_R0"] >= 1.0]
+        short = [r["encounter"] for r in kept if r["min_sep_R0"] < 1.0 - tol]
+        out.append({"scale": scale, "model": model, "limit_known": known, "air": air, "runs": len(rs),
+                    "los": sum(r["los"] for r in rs), "worst_min_sep_R0": min(r["min_sep_R0"] for r in rs),
+                    "mean_min_sep_R0": float(np.mean([r["min_sep_R0"] for r in rs])),
+                    "mean_flight_time_s": float(np.mean([r["flight_time_s"] or np.nan for r in rs])),
+                    "theorem3_share": float(np.mean([r["theorem3"] for r in rs if r["theorem3"] is not None] or [np.nan])),
+                    "goal_tolerance": tol, "goal_kept": f"{len(kept) - len(short)}/{len(kept)}", "short_of_goal": short})
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="the paper and two family draws")
+    ap.add_argument("--json", help="write the rows and the summary here")
+    a = ap.parse_args(argv)
+    rows = run(a.quick)
+    summ = summary(rows)
+    print("| scale | ownship | limit known | air | runs | LoS | worst min/R0 | mean min/R0 | mean flight s | Thm 3 share | within goal |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for s in summ:
+        print(f"| {s['scale']} | {s['model']} | {'-' if s['limit_known'] is None else s['limit_known']} | {s['air']} | "
+              f"{s['runs']} | {s['los']} | {s['worst_min_sep_R0']:.3f} | {s['mean_min_sep_R0']:.3f} | "
+              f"{s['mean_flight_time_s']:.1f} | {s['theorem3_share']:.2f} | {s['goal_kept']} {' '.join(s['short_of_goal'])} |")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"rows": rows, "summary": summ}, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
