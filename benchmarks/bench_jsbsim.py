@@ -9,7 +9,8 @@ range, capture radius, sensor sigmas) and speed scaled by k = V_aircraft / 14 m/
 unicycle flies the same encounter in the same time (R0 is the paper's 50 m times k, not the
 ``well_clear`` preset). The ownship flies a unicycle, the c172x (its own roll autopilot) or the J3Cub
 (our roll loop), with the turn-rate limit g tan(30 deg) / V known to the law or not; the other
-vehicles are unicycles; 'unicycle-limited' is the unicycle flying that limit (scenario
+vehicles are unicycles; '<aircraft>+lead5' adds DGC's look-ahead lead_time = 5 s (chosen on
+these same encounters among 1.5, 3, 5 and 8 s, so not a held-out figure); 'unicycle-limited' is the unicycle flying that limit (scenario
 ``turn_rate_limit``), the limit without the roll dynamics. Wind: calm, or 10 m/s from 300 deg with moderate turbulence (JSBSim's
 Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
 """
@@ -31,6 +32,7 @@ from uavdaa.sim.engine import simulate
 
 PAPER_SPEED = 14.0
 AIRCRAFT = {"c172x": 42.0, "J3Cub": 28.0}
+LEAD = 5.0  # DGC lead_time (s) of the '+lead' rows: tried 1.5, 3, 5 and 8 s on these encounters, 5 kept
 WINDS = {"calm": None, "wind": {"speed": 10.0, "direction_deg": 300.0, "turbulence": "moderate"}}
 
 
@@ -74,6 +76,8 @@ def configs():
         yield aircraft, V, "unicycle-limited", None
         for knows in (True, False):
             yield aircraft, V, aircraft, {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": knows}
+        # the limit known and DGC's look-ahead (lead_time, s)
+        yield aircraft, V, f"{aircraft}+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
 
 
 def run(quick=False):
@@ -90,7 +94,7 @@ def run(quick=False):
                 if model == "unicycle-limited":
                     d["parameters"]["turn_rate_limit"] = G * math.tan(math.radians(30.0)) / V
                 t0 = time.perf_counter()
-                res = simulate(d, seed=0)
+                res = simulate(d, seed=0, law_overrides={"lead_time": LEAD} if "+lead" in model else None)
                 m = res.metrics()
                 resolving = [r for r in res.records if r.status == "resolving"]
                 rows.append({

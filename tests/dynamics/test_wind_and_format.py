@@ -134,3 +134,38 @@ def test_round_trip_keeps_dynamics_and_wind():
     assert again.vehicles[0].dynamics == sc.vehicles[0].dynamics
     assert again.parameters.wind == sc.parameters.wind
     assert "wind" not in scenario_from_dict(_scenario()).to_dict()["parameters"]
+
+
+def test_dgc_lead_time_places_the_intruders_ahead():
+    """lead_time L decides as the law without it on intruders moved by (v_i - v_own) L (the reference)."""
+    from uavdaa.guidance.base import OwnState, Perception
+    from uavdaa.guidance.dgc import DGC
+
+    own = OwnState(position=np.array([0.0, 0.0]), heading=0.2, speed=40.0, goal=np.array([3000.0, 0.0]), time=0.0)
+    pos = np.array([[600.0, 40.0], [500.0, -300.0]])
+    vel = np.array([[-30.0, 0.0], [0.0, 25.0]])
+    sig = np.array([20.0, 20.0])
+    world = Perception(intruder_positions=pos, intruder_velocities=vel, intruder_sigma=sig, intruder_ids=("a", "b"))
+    v_own = 40.0 * np.array([math.cos(0.2), math.sin(0.2)])
+    moved = Perception(intruder_positions=pos + (vel - v_own) * 4.0, intruder_velocities=vel, intruder_sigma=sig,
+                       intruder_ids=("a", "b"))
+    lead = DGC(R0=150.0, recognition_range_intruder=900.0, lead_time=4.0).command(own, world)
+    ref = DGC(R0=150.0, recognition_range_intruder=900.0).command(own, moved)
+    plain = DGC(R0=150.0, recognition_range_intruder=900.0).command(own, world)
+    assert lead.heading_rate == ref.heading_rate
+    assert lead.heading_rate != plain.heading_rate
+    assert DGC(lead_time=0.0).command(own, world).heading_rate == DGC().command(own, world).heading_rate
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("inf"), "5", True])
+def test_dgc_lead_time_must_be_seconds(bad):
+    from uavdaa.guidance.dgc import DGC
+
+    with pytest.raises(ValueError, match="lead_time: must be a non-negative number of seconds"):
+        DGC(lead_time=bad)
+
+
+def test_fleet_refuses_a_lead_time():
+    d = _scenario()
+    assert "DGC lead_time 5 s" in fleet_unsupported(scenario_from_dict(d), law_overrides={"lead_time": 5.0})
+    assert fleet_unsupported(scenario_from_dict(d)) is None

@@ -206,6 +206,13 @@ class DGC(LawBase):
         When every heading is blocked: 'keep-zones' keeps the zones and gives up intruder margin
         (Rp towards R0, then below) by the least amount that frees a heading; 'nearest' escapes
         from the object with the least clearance, zone or intruder (the behaviour before).
+    lead_time : float
+        Look-ahead (s) for a vehicle that cannot turn at once (a rate limit, roll dynamics): each
+        perceived intruder is placed where it will be relative to the own ship after ``lead_time`` of
+        both holding their velocities, p_i + (v_i - v_own) lead_time, so the edge aimed at is the one
+        the band will have when the turn is under way (docs/dynamics.md). The record's R_d, V_d and
+        Theorem 3 are those of the placed intruders. 0 (the default) is the paper's law; the fleet
+        stepper flies only 0.
 
     Examples
     --------
@@ -228,6 +235,7 @@ class DGC(LawBase):
     dt: float = 0.1
     probability: str = "paper"
     squeeze: str = "keep-zones"
+    lead_time: float = 0.0
 
     def validate(self):
         super().validate()
@@ -235,6 +243,9 @@ class DGC(LawBase):
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
         require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
+        lt = p["lead_time"]
+        if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
+            raise ValueError(f"lead_time: must be a non-negative number of seconds, got {lt!r}")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -287,9 +298,13 @@ class DGC(LawBase):
                     prev_owner = n + key[1]
                 elif key[1] in world.intruder_ids:
                     prev_owner = world.intruder_ids.index(key[1])
+        int_pos = world.intruder_positions
+        if self.lead_time > 0.0 and n:
+            v_own = own.speed * np.array((np.cos(own.heading), np.sin(own.heading)))
+            int_pos = int_pos + (world.intruder_velocities - v_own) * self.lead_time
         u, status, side, owner, th, packed = dgc_decide(
             state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
+            int_pos, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
             self._covariance(world, n),
         )
         key = None

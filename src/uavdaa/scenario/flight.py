@@ -87,7 +87,7 @@ def coordinated_turn_rate(bank: float, speed: float) -> float:
     Examples
     --------
     >>> round(coordinated_turn_rate(math.radians(30.0), 40.0), 6)
-    0.141539
+    0.141547
     """
     return G * math.tan(bank) / speed
 

@@ -505,6 +505,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
         if _fleet_code(law) is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies 'dgc' and 'straight')"
+        if getattr(law, "lead_time", 0.0):
+            return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC lead_time {law.lead_time:g} s (the step loop has it)"
     if sc.parameters.sensor.dropout > 0 and _sensing_mode(sensing, len(sc.vehicles)) == "sparse":
         return "parameters.sensor.dropout with sparse sensing (dense sensing, up to 64 vehicles, has it)"
     return None
