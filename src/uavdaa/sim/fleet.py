@@ -42,6 +42,7 @@ import time as _time
 import numba
 import numpy as np
 
+from uavdaa.dynamics import fleet_refusal
 from uavdaa.guidance.dgc import (
     CFG_DT,
     CFG_K,
@@ -516,9 +517,12 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     It flies DGC, straight, APF and PSO (`uavdaa.DGC`, `Straight`, `APF`, `PSO` objects or their names), the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
     filter, turn-rate limits and fleets of any size; not recorded trajectories, the Kalman filter,
-    other laws, or decision records.
+    other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`).
     """
     sc = scenario
+    why = fleet_refusal(sc)  # JSBSim vehicles, wind
+    if why is not None:
+        return why
     kind = filter or sc.parameters.sensor.filter
     if kind not in FLEET_FILTERS:
         return f"filter {kind!r} (the fleet stepper has {', '.join(map(repr, FLEET_FILTERS))})"
@@ -530,6 +534,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
         if _fleet_code(law) is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
+        if getattr(law, "lead_time", 0.0):
+            return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC lead_time {law.lead_time:g} s (the step loop has it)"
     own_filter = sc.parameters.sensor.filter
     if own_filter not in FLEET_FILTERS and any(c == LAW_PSO and v.sees == "all" for c, v in
                                                zip(map(_fleet_code, resolved.objects), sc.vehicles)):
