@@ -95,6 +95,22 @@ def test_decimated_record_is_a_subsample():
     assert dec.metrics() == {**full.metrics(), **{k: dec.metrics()[k] for k in TIMING}}
 
 
+def test_the_compiled_record_is_the_step_by_step_record():
+    # record=True flies in one compiled call unless a progress callback asks for the Python loop
+    sc = load_scenario("ring:5", overrides=["parameters.sensor.sigma=20"])
+    fast = simulate_fleet(sc, seed=6, record=True)
+    slow = simulate_fleet(sc, seed=6, record=True, progress=lambda k, n: None)
+    for name in ("times", "positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+    st = FleetStepper(sc, seed=6)
+    for _ in range(25):
+        st.step()
+    rest = st.run(record=True)  # from step 25 on
+    assert rest.times[0] == pytest.approx(2.5) and rest.steps == fast.steps
+    np.testing.assert_array_equal(rest.positions, fast.positions[25:])
+    np.testing.assert_array_equal(rest.commands[:-1], fast.commands[25:-1])
+
+
 def test_result_is_a_simresult():
     r = simulate_fleet(load_scenario("ring:5"), seed=0)
     m = r.metrics()

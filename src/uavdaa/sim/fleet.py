@@ -423,8 +423,12 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
 @numba.njit(cache=True)
 def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row, cfgs, commit,
           prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel, S, Sv,
-          keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c):
-    """One step k -> k + 1 of engine.simulate's loop for the whole fleet; returns the pair state."""
+          keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist):
+    """One step k -> k + 1 of engine.simulate's loop for the whole fleet; returns the pair state.
+
+    ``hist`` = (positions, headings, commands, ownship's obstacle distances, its vehicle distances),
+    (steps + 1, ...) arrays filled with NaN that get row k + 1 (the commands row k) as the step
+    loop records them, before the step's arrivals; zero rows for no record."""
     n = pos.shape[0]
     dt = P[P_DT]
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
@@ -462,6 +466,17 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
                            P[P_PAIR_H])
     if own_sep < P[P_R0] and active[0]:
         A[A_LOST] += dt
+    pos_h, head_h, cmd_h, dobs_h, dveh_h = hist
+    if pos_h.shape[0] > 0:
+        r = k + 1
+        for i in range(n):
+            if active[i]:
+                pos_h[r, i, 0] = pos[i, 0]
+                pos_h[r, i, 1] = pos[i, 1]
+                head_h[r, i] = heading[i]
+                cmd_h[k, i] = u[i]
+        dobs_h[r, :] = own_dobs
+        dveh_h[r, :] = own_dveh
     cap = P[P_CAPTURE]
     for i in range(n):
         if active[i] and math.hypot(goal[i, 0] - pos[i, 0], goal[i, 1] - pos[i, 1]) <= cap:
@@ -473,7 +488,7 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
 @numba.njit(cache=True)
 def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, sees, observer, obs_row, cfgs,
          commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel,
-         S, Sv, keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c):
+         S, Sv, keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist):
     """Steps until every vehicle that must arrive has, or the time limit; returns (k, pair state)."""
     steps_max = int(P[P_STEPS])
     n = pos.shape[0]
@@ -488,7 +503,7 @@ def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, s
         keys, noise, last = _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row,
                                   cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y,
                                   poly_off, poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng,
-                                  aux, poly_c)
+                                  aux, poly_c, hist)
         k += 1
     return k, keys, noise, last
 
@@ -777,7 +792,7 @@ class FleetStepper:
             pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at,
             self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel,
             self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng, self.aux,
-            pk.poly_c)
+            pk.poly_c, self._history(0))
         self.wall_time += _time.perf_counter() - t0
         self.k += 1
         return self
@@ -793,16 +808,25 @@ class FleetStepper:
         every = int(record_every)
         if every < 1:
             raise ValueError(f"record_every: must be a positive integer, got {record_every!r}")
-        if not record and progress is None:
+        if progress is None and (not record or every == 1):  # the whole flight in one compiled call
+            hist = self._history(pk.steps_max + 1 if record else 0)  # rows by step number
+            k0 = self.k
+            if record:
+                self._write_initial(hist, k0)
             t0 = _time.perf_counter()
             self.k, self._keys, self._noise, self._last = _run(
                 self.k, pk.mode, pk.P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active,
                 pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
                 self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off,
                 pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last,
-                self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c)
+                self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c, hist)
             self.wall_time += _time.perf_counter() - t0
-            return self.result()
+            if not record:
+                return self.result()
+            sl = slice(k0, self.k + 1)
+            return self.result({"k": list(range(k0, self.k + 1)), "pos": hist[0][sl], "head": hist[1][sl],
+                                "cmd": {k: hist[2][k] for k in range(k0, self.k)}, "dobs": hist[3][sl],
+                                "dveh": hist[4][sl]})
         hist = None
         if record:
             hist = {"k": [], "pos": [], "head": [], "cmd": {}, "dobs": [], "dveh": []}
@@ -819,6 +843,20 @@ class FleetStepper:
             if progress is not None:
                 progress(self.k, pk.steps_max)
         return self.result(hist)
+
+    def _history(self, rows):
+        """The compiled loop's record arrays (NaN) for ``rows`` recorded states (0: no record)."""
+        n = self._pk.n
+        return (np.full((rows, n, 2), np.nan), np.full((rows, n), np.nan), np.full((rows, n), np.nan),
+                np.full((rows, len(self._pk.polys)), np.nan), np.full((rows, n), np.nan))
+
+    def _write_initial(self, hist, k):
+        # row k (the state now), as _snapshot; the compiled loop writes the rows after it
+        act = self.active
+        hist[0][k] = np.where(act[:, None], self.pos, np.nan)
+        hist[1][k] = np.where(act, self.heading, np.nan)
+        hist[3][k] = self.own_dobs
+        hist[4][k] = self.own_dveh
 
     def _snapshot(self, hist, before):
         # the state at step k, as engine.simulate's metrics_at records it (before that step's arrivals)
