@@ -271,36 +271,35 @@ def _polygon_penalty(xs, ys, n_done, poly_x, poly_y, poly_off, R0, dt):
     P = xs.shape[0]
     J = poly_off.shape[0] - 1
     out = np.zeros((P, J))
-    cx, cy, rad = _bounding_circles(poly_x, poly_y, poly_off)
+    box = _bounding_boxes(poly_x, poly_y, poly_off)
     for p in range(P):
+        op = out[p]
         for k in range(1, n_done[p] + 1):
-            _add_polygon_penalty(out[p], xs[p, k], ys[p, k], poly_x, poly_y, poly_off, cx, cy, rad, R0, dt)
+            _add_polygon_penalty(op, xs[p, k], ys[p, k], poly_x, poly_y, poly_off, box, R0, dt)
     return out
 
 
 @numba.njit(cache=True)
-def _bounding_circles(poly_x, poly_y, poly_off):
-    """Vertex centroid and the largest centroid-vertex distance of each polygon."""
+def _bounding_boxes(poly_x, poly_y, poly_off):
+    """(J, 4) x min, x max, y min, y max of each polygon's vertices."""
     J = poly_off.shape[0] - 1
-    cx = np.empty(J)
-    cy = np.empty(J)
-    rad = np.zeros(J)
+    box = np.empty((J, 4))
     for j in range(J):
         lo = poly_off[j]
         hi = poly_off[j + 1]
-        cx[j] = poly_x[lo:hi].mean()
-        cy[j] = poly_y[lo:hi].mean()
-        for i in range(lo, hi):
-            rad[j] = max(rad[j], math.hypot(poly_x[i] - cx[j], poly_y[i] - cy[j]))
-    return cx, cy, rad
+        box[j, 0] = poly_x[lo:hi].min()
+        box[j, 1] = poly_x[lo:hi].max()
+        box[j, 2] = poly_y[lo:hi].min()
+        box[j, 3] = poly_y[lo:hi].max()
+    return box
 
 
 @numba.njit(cache=True)
-def _add_polygon_penalty(out, x, y, poly_x, poly_y, poly_off, cx, cy, rad, R0, dt):
-    """out[j] += max(1 - d_j / R0, 0) dt at one sample; a point farther than R0 beyond a polygon's
-    bounding circle adds nothing, so its edges are skipped."""
-    for j in range(cx.shape[0]):
-        if math.hypot(x - cx[j], y - cy[j]) >= rad[j] + R0:
+def _add_polygon_penalty(out, x, y, poly_x, poly_y, poly_off, box, R0, dt):
+    """out[j] += max(1 - d_j / R0, 0) dt at one sample; a point more than R0 outside a polygon's
+    bounding box is more than R0 from the polygon and adds nothing, so its edges are skipped."""
+    for j in range(box.shape[0]):
+        if x < box[j, 0] - R0 or x > box[j, 1] + R0 or y < box[j, 2] - R0 or y > box[j, 3] + R0:
             continue
         lo = poly_off[j]
         hi = poly_off[j + 1]
@@ -317,8 +316,9 @@ def _evaluate_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, captu
     as eq24_cost sums before multiplying). ``F`` (T, N, 2) is the traffic at t = k dt, T > n_max."""
     P = knots.shape[0]
     N = F.shape[1]
-    cx, cy, rad = _bounding_circles(poly_x, poly_y, poly_off)
+    box = _bounding_boxes(poly_x, poly_y, poly_off)
     for p in range(P):
+        gp = g_obs[p]
         x = x0
         y = y0
         phi = phi0
@@ -335,7 +335,7 @@ def _evaluate_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, captu
                 pen = 1.0 - math.hypot(x - fx, y - fy) / R0
                 if pen > 0.0:
                     g_in[p, j] += pen
-            _add_polygon_penalty(g_obs[p], x, y, poly_x, poly_y, poly_off, cx, cy, rad, R0, dt)
+            _add_polygon_penalty(gp, x, y, poly_x, poly_y, poly_off, box, R0, dt)
             if math.hypot(gx - x, gy - y) <= capture:
                 n = k + 1
                 break
