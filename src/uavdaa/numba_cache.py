@@ -22,7 +22,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 _STAMP: list = []
 
 
-_USES_NUMBA = re.compile(r"^\s*(?:import numba|from numba[\s.])", re.M)
+_CACHED_KERNEL = re.compile(r"cache\s*=\s*True")
 _FROM_IMPORT = re.compile(r"^\s*from (uavdaa(?:\.\w+)*) import \(?([\w\s,]+)\)?", re.M)
 _IMPORT = re.compile(r"^\s*import (uavdaa(?:\.\w+)*)", re.M)
 
@@ -36,8 +36,8 @@ def _module_files(dotted: str) -> list:
 
 
 def kernel_source_files() -> list:
-    """The files a compiled kernel can depend on: every module that uses numba, the modules they
-    import from the package (where called kernels and compile-time constants come from), and this one.
+    """The files a cached kernel can depend on: every module with a cached numba kernel, the modules
+    they import from the package (where called kernels and compile-time constants come from), and this one.
 
     A kernel calls only compiled functions (defined where numba is imported) and freezes the globals
     it reads, which come from its own module or one it imports; so an edit elsewhere (the command
@@ -47,7 +47,7 @@ def kernel_source_files() -> list:
     texts = {f: f.read_text(encoding="utf-8", errors="replace") for f in files}
     out = {Path(__file__).resolve()}
     for f, text in texts.items():
-        if not _USES_NUMBA.search(text):
+        if "numba" not in text or not _CACHED_KERNEL.search(text):
             continue
         out.add(f)
         for m in _FROM_IMPORT.finditer(text):

@@ -412,12 +412,13 @@ def _engine_for(task, sc) -> str:
     return "fleet"
 
 
-def fly_task(task: dict, *, engine: str | None = None):
-    """The `SimResult` of one task on ``engine`` (default: as the task says)."""
+def fly_task(task: dict, *, engine: str | None = None, scenario=None):
+    """The `SimResult` of one task on ``engine`` (default: as the task says); ``scenario`` is the
+    task's scenario already validated (`scenario_from_dict`), when the caller has it."""
     from uavdaa.scenario.model import scenario_from_dict
     from uavdaa.sim.engine import simulate
 
-    sc = scenario_from_dict(task["scenario"])
+    sc = scenario if scenario is not None else scenario_from_dict(task["scenario"])
     eng = engine or _engine_for(task, sc)
     return simulate(sc, method=task.get("law", task["method"]), seed=task["seed"], filter=task.get("filter"),
                     fleet_law_overrides=task.get("law_params") or None, engine=eng,
@@ -459,7 +460,7 @@ def execute_task(task: dict) -> dict:
             m, replay = _SEED_FREE[key]  # the same flight: the straight ownship ignores the noise
             m = dict(m)
         else:
-            result = fly_task(task)
+            result = fly_task(task, scenario=sc)
             m = result.metrics()
             if task.get("replay") and result.engine == "step":
                 replay = replay_blob(result)
@@ -569,8 +570,11 @@ class CampaignRun:
 
 
 def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=None, progress=None,
-                  log=None) -> CampaignRun:
-    """Fly every run of ``campaigns`` not yet stored in ``out`` on one executor; see `run_campaign`."""
+                  log=None, compact: bool = False) -> CampaignRun:
+    """Fly every run of ``campaigns`` not yet stored in ``out`` on one executor; see `run_campaign`.
+
+    ``compact`` merges the folder's row files into one per folder when the flights are done
+    (`ResultStore.compact`), so that it reads fast afterwards."""
     from uavdaa.experiments.executors import make_executor
     from uavdaa.experiments.store import ResultStore, replay_path
     from uavdaa.files import atomic_write_bytes
@@ -640,6 +644,8 @@ def run_campaigns(campaigns, out, *, executor="local", workers=None, scheduler=N
             if owned:
                 ex.__exit__(None, None, None)
     run.wall_time_s = time.perf_counter() - t0
+    if compact and run.flown:
+        store.compact()
     res_df = store.read(campaigns=names)
     ref_df = store.read(reference=True, campaigns=names)
     run.results = _select(res_df, campaigns, hashes, reference=False)

@@ -18,6 +18,7 @@ import json
 import math
 import os
 import platform
+import sys
 import time
 from dataclasses import dataclass
 from importlib import resources
@@ -526,7 +527,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
     campaigns = [replace(c, engine=engine) for c in campaigns]
     t0 = time.perf_counter()
     run = run_campaigns(campaigns, out, executor=executor, workers=workers, scheduler=scheduler,
-                        progress=progress, log=log)
+                        progress=progress, log=log, compact=True)
     flight_wall = time.perf_counter() - t0
     from uavdaa.viz import campaign_figures as cf
 
@@ -534,6 +535,11 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
     figdir.mkdir(parents=True, exist_ok=True)
     res, ref = run.results, run.reference
     spec = paper_experiments()
+    jobs = []  # the figures, drawn together at the end (in parallel: `_draw_all`)
+
+    def draw(fn, *args, **kwargs):
+        jobs.append((fn, args, kwargs))
+
     sections = {}
     figures = {}
     risk = {}
@@ -552,11 +558,11 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
 
         for m, r in sims.items():
             p = figdir / f"fig5-{m}.png"
-            plot_run(r, p, title=f"(a) Trajectories: {m.upper()}", svg=True)
+            draw(plot_run, r, p, title=f"(a) Trajectories: {m.upper()}", svg=True)
             figures[f"fig5-{m}"] = str(p.relative_to(out))
         if sims:
             p = figdir / "fig5-overlay.png"
-            cf.plot_fig5_overlay(sims, p)
+            draw(cf.plot_fig5_overlay, sims, p)
             figures["fig5-overlay"] = str(p.relative_to(out))
         sections["fig5"] = {"ours": fig5_table(sims), "paper": {
             "claim": "DGC, APF and PSO all detour the obstacles to avoid the intruder; DGC turns right at first, PSO "
@@ -567,7 +573,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
 
         r = run.sim_results[("fig8", "dgc", 0)]
         p = figdir / "fig8-ring9.png"
-        plot_run(r, p, svg=True)
+        draw(plot_run, r, p, svg=True)
         figures["fig8"] = str(p.relative_to(out))
         sections["fig8"] = {"ours": fig8_table(r), "paper": {
             "claim": "9 UAVs on the ring all reach their opposite points; all 36 pairwise distances stay above R0."}}
@@ -576,7 +582,7 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
         t2 = table2(t2df)
         atomic_write_text(out / "table2.json", json.dumps(t2, indent=2) + "\n")
         p = figdir / "fig6-boxplots.png"
-        cf.plot_fig6(t2df, p)
+        draw(cf.plot_fig6, t2df, p)
         figures["fig6"] = str(p.relative_to(out))
         dgc = t2.get("DGC", {})
         lo = (dgc.get("min_distance_m") or [None])[0]
@@ -590,10 +596,10 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
         f7df = res[res["campaign"] == "fig7-single"]
         f7ring = res[res["campaign"] == "fig7"]
         p = figdir / "fig7-noise.png"
-        cf.plot_fig7(f7df, p, title="the paper scenario")
+        draw(cf.plot_fig7, f7df, p, title="the paper scenario")
         figures["fig7"] = str(p.relative_to(out))
         p = figdir / "fig7-noise-ring.png"
-        cf.plot_fig7(f7ring, p, title=f"{r7} ring encounters")
+        draw(cf.plot_fig7, f7ring, p, title=f"{r7} ring encounters")
         figures["fig7-ring"] = str(p.relative_to(out))
         sections["fig7"] = {
             "repetitions": r7, "paper_repetitions": spec["figure_7_noise_sweep"]["repetitions"],
@@ -624,12 +630,13 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
         f9df = res[res["campaign"] == "fig9"]
         p = figdir / "fig9-fleet-size.png"
         f9 = fig9_table(f9df)
-        cf.plot_fig9(f9, p, R0=float(f9df["R0_m"].dropna().iloc[0]) if f9df["R0_m"].notna().any() else 50.0)
+        draw(cf.plot_fig9, f9, p, R0=float(f9df["R0_m"].dropna().iloc[0]) if f9df["R0_m"].notna().any() else 50.0)
         figures["fig9"] = str(p.relative_to(out))
         sections["fig9"] = {"repetitions": FIG9_REPETITIONS, "ours": f9, "paper": {
             "claim": "the separation stays above R0 for 1 to 9 UAVs, and the computation grows linearly with the number "
                      "of UAVs."}}
         risk["fig9"] = rr("fig9", by=["n_vehicles"])
+    _draw_all(jobs, workers if executor == "local" else None)
     if risk:
         old = {}
         rp = out / "risk_ratios.json"
@@ -657,6 +664,26 @@ def reproduce(what="all", out="out", *, executor="local", workers=None, schedule
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     atomic_write_text(out / "summary.md", summary_markdown(summary))
     return summary
+
+
+def _draw_one(job):
+    fn, args, kwargs = job
+    fn(*args, **kwargs)
+
+
+def _draw_all(jobs, workers=None):
+    """Draw the figures (each writes its own file), on up to ``workers`` forked processes (all CPUs by
+    default; 1 draws here), since matplotlib's rendering takes a large share of `make demo`."""
+    n = min(len(jobs), int(workers or os.cpu_count() or 1))
+    if n <= 1 or not sys.platform.startswith("linux"):
+        for job in jobs:
+            _draw_one(job)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("fork")) as ex:
+        list(ex.map(_draw_one, jobs))
 
 
 def _version():

@@ -188,6 +188,21 @@ def builtin_index() -> dict:
     return out
 
 
+_BASE = {}  # CLI name -> the built-in's varied parameters (validated once per process)
+
+
+def _builtin_parameters(cli, d):
+    if cli not in _BASE:
+        from uavdaa.scenario.model import scenario_from_dict
+
+        try:
+            p = scenario_from_dict(d).parameters
+            _BASE[cli] = {"sigma": p.sensor.sigma, "R0_m": p.R0, "nmac_radius_m": p.nmac_radius}
+        except Exception:  # noqa: BLE001
+            _BASE[cli] = None
+    return _BASE[cli]
+
+
 def _fmt_value(v) -> str:
     v = float(v)
     return str(int(v)) if v.is_integer() else repr(v)
@@ -230,12 +245,8 @@ def run_command(row: dict, builtins: dict | None = None) -> str | None:
     if nv is not None and int(nv) != len(d.get("vehicles", [])):
         return None
     parts = ["uavdaa", "run", cli, "--method", str(row["method"]), "--seed", str(int(row["seed"]))]
-    try:
-        from uavdaa.scenario.model import scenario_from_dict
-
-        p = scenario_from_dict(d).parameters
-        base = {"sigma": p.sensor.sigma, "R0_m": p.R0, "nmac_radius_m": p.nmac_radius}
-    except Exception:  # noqa: BLE001 - a broken built-in: no command rather than a wrong one
+    base = _builtin_parameters(cli, d)
+    if base is None:  # a broken built-in: no command rather than a wrong one
         return None
     # the varied parameters a results row records, as the overrides that set them
     for col, key in (("sigma", "parameters.sensor.sigma"), ("R0_m", "parameters.R0"),

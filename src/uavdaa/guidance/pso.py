@@ -199,10 +199,16 @@ def pso_follow_rate(x, y, phi, gx, gy, R_start, knots, K, rmax):
     command in the step loop and the fleet stepper all call it, so a plan is flown exactly as scored.
     ``knots`` is the (M + 1,) offsets (rad), terminal zero included.
     """
-    M = knots.shape[0] - 1
     dx = gx - x
     dy = gy - y
-    s = 1.0 - math.hypot(dx, dy) / R_start
+    return _follow_rate(dx, dy, math.hypot(dx, dy), phi, R_start, knots, K, rmax)
+
+
+@numba.njit(cache=True)
+def _follow_rate(dx, dy, R_way, phi, R_start, knots, K, rmax):
+    """`pso_follow_rate` from the offset to the goal (dx, dy) and its length R_way (m)."""
+    M = knots.shape[0] - 1
+    s = 1.0 - R_way / R_start
     if s < 0.0:
         s = 0.0
     elif s > 1.0:
@@ -324,23 +330,22 @@ def _evaluate_kernel(x0, y0, phi0, V, gx, gy, R_start, knots, K, rmax, dt, captu
         phi = phi0
         kp = knots[p]
         n = n_max
+        R_way = math.hypot(gx - x, gy - y)  # carried from one step to the next
         for k in range(n_max):
-            u = pso_follow_rate(x, y, phi, gx, gy, R_start, kp, K, rmax)
+            u = _follow_rate(gx - x, gy - y, R_way, phi, R_start, kp, K, rmax)
             x, y, phi = arc_step_kernel(x, y, phi, V, u, dt)
             for j in range(N):
-                fx = F[k + 1, j, 0]
-                fy = F[k + 1, j, 1]
-                if math.isnan(fx) or math.isnan(fy):
-                    continue
-                pen = 1.0 - math.hypot(x - fx, y - fy) / R0
+                # an absent intruder (NaN) adds nothing: NaN > 0 is false
+                pen = 1.0 - math.hypot(x - F[k + 1, j, 0], y - F[k + 1, j, 1]) / R0
                 if pen > 0.0:
                     g_in[p, j] += pen
             _add_polygon_penalty(gp, x, y, poly_x, poly_y, poly_off, box, R0, dt)
-            if math.hypot(gx - x, gy - y) <= capture:
+            R_way = math.hypot(gx - x, gy - y)
+            if R_way <= capture:
                 n = k + 1
                 break
         n_done[p] = n
-        R_f[p] = math.hypot(gx - x, gy - y)
+        R_f[p] = R_way
 
 
 def evaluate_swarm(start, heading, speed, goal, knots, *, K, dt, capture_radius, n_max, R0, lam, traffic=None,
