@@ -66,3 +66,55 @@ def arc_step_inplace(pos, heading, speed, vel, heading_rate, moving, dt):
         heading[i] = h
         vel[i, 0] = speed[i] * math.cos(h)
         vel[i, 1] = speed[i] * math.sin(h)
+
+
+# ---------------------------------------------------------------- the vertical (3-D scenarios)
+def bounded_vertical_speed(command, climb_rate, descent_rate):
+    """A vertical-speed command (m/s, up positive) limited to [-descent_rate, climb_rate].
+
+    Parameters
+    ----------
+    command, climb_rate, descent_rate : float or array_like
+        The commanded vertical speed and the vehicle's limits (m/s, limits >= 0); broadcast.
+
+    Returns
+    -------
+    ndarray
+        The vertical speed flown (m/s).
+    """
+    return np.minimum(np.maximum(np.asarray(command, dtype=float), -np.asarray(descent_rate, dtype=float)),
+                      np.asarray(climb_rate, dtype=float))
+
+
+def vertical_step(z, command, climb_rate, descent_rate, dt):
+    """Advance altitudes by one step of constant, bounded vertical speed.
+
+    z' = w with w = `bounded_vertical_speed` (command) held over the step (no vertical acceleration
+    limit), so z(t + dt) = z + w dt exactly.
+
+    Parameters
+    ----------
+    z : float or array_like
+        Altitudes (m).
+    command : float or array_like
+        Commanded vertical speeds (m/s).
+    climb_rate, descent_rate : float or array_like
+        Limits (m/s, >= 0).
+    dt : float
+        Step (s).
+
+    Returns
+    -------
+    z, w : ndarray
+        The new altitudes (m) and the vertical speeds flown (m/s).
+    """
+    w = bounded_vertical_speed(command, climb_rate, descent_rate)
+    return np.asarray(z, dtype=float) + w * dt, w
+
+
+def altitude_capture_rate(z, z_target, gain, climb_rate, descent_rate, dt):
+    """Vertical speed (m/s) that flies to ``z_target``: gain (1/s) times the altitude error, bounded
+    by the limits and by |error| / dt (one step never overshoots the target)."""
+    e = np.asarray(z_target, dtype=float) - np.asarray(z, dtype=float)
+    rate = np.sign(e) * np.minimum(gain * np.abs(e), np.abs(e) / dt)
+    return bounded_vertical_speed(rate, climb_rate, descent_rate)

@@ -21,13 +21,23 @@ from uavdaa.geometry.polygon import polygon_radius
 
 @dataclass(frozen=True)
 class OwnState:
-    """The deciding vehicle: position (m), heading (rad, from +x counter-clockwise), speed (m/s)."""
+    """The deciding vehicle: position (m), heading (rad, from +x counter-clockwise), speed (m/s).
+
+    In a 3-D scenario also its ``altitude`` (m), ``vertical_speed`` (m/s, up positive), the
+    ``goal_altitude`` (m) it flies to and its vertical-speed limits ``climb_rate`` / ``descent_rate``
+    (m/s, >= 0); a 2-D run leaves ``altitude`` None.
+    """
 
     position: np.ndarray
     heading: float
     speed: float
     goal: np.ndarray
     time: float = 0.0
+    altitude: float | None = None
+    vertical_speed: float = 0.0
+    goal_altitude: float | None = None
+    climb_rate: float = 0.0
+    descent_rate: float = 0.0
 
 
 class PolygonSet:
@@ -70,6 +80,10 @@ class Perception:
     (eq. 3); ``intruder_cov`` the full (N, 2, 2) covariance where known; ``intruder_ids`` names.
     ``intruder_future`` is an optional callable t -> (N, 2) true positions, for planners that the
     paper allows to know the intruders' trajectories (PSO).
+
+    In a 3-D scenario ``intruder_altitudes`` (N,) (m), ``intruder_vertical_speeds`` (N,) (m/s) and
+    ``intruder_sigma_z`` (N,), the standard deviation of each altitude estimate (m); None in 2-D.
+    ``polygons`` are then the zones whose vertical limits the vehicle's altitude band meets.
     """
 
     polygons: PolygonSet = EMPTY_POLYGONS
@@ -79,20 +93,30 @@ class Perception:
     intruder_cov: np.ndarray | None = None
     intruder_ids: tuple = ()
     intruder_future: Any = None
+    intruder_altitudes: np.ndarray | None = None
+    intruder_vertical_speeds: np.ndarray | None = None
+    intruder_sigma_z: np.ndarray | None = None
 
 
 class Command:
-    """A heading-rate command (rad/s), the record that explains it, and memory for the next call."""
+    """A heading-rate command (rad/s), the record that explains it, and memory for the next call.
 
-    __slots__ = ("heading_rate", "record", "memory")
+    ``vertical_speed`` (m/s, up positive) is a 3-D law's vertical command; None lets the simulator fly
+    the vehicle to its goal altitude (`uavdaa.kinematics.altitude_capture_rate`).
+    """
 
-    def __init__(self, heading_rate: float, record: Any = None, memory: Any = None):
+    __slots__ = ("heading_rate", "record", "memory", "vertical_speed")
+
+    def __init__(self, heading_rate: float, record: Any = None, memory: Any = None, vertical_speed=None):
         self.heading_rate = heading_rate
         self.record = record
         self.memory = memory
+        self.vertical_speed = vertical_speed
 
     def __repr__(self):
-        return f"Command(heading_rate={self.heading_rate!r}, record={self.record!r}, memory={self.memory!r})"
+        vz = "" if self.vertical_speed is None else f", vertical_speed={self.vertical_speed!r}"
+        return (f"Command(heading_rate={self.heading_rate!r}, record={self.record!r}, memory={self.memory!r}"
+                f"{vz})")
 
 
 def _json_float(x):

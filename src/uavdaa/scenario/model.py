@@ -21,7 +21,13 @@ FORMAT = "uavdaa-scenario/1"
 SEES = ("all", "obstacles", "none")
 FILTERS = ("lowpass", "lowpass-predict", "kalman", "none")
 FT = 0.3048
-SEPARATION_PRESETS = {"paper": 50.0, "nmac": 500 * FT, "well_clear": 2000 * FT}
+SEPARATION_PRESETS = {"paper": 50.0, "nmac": 500 * FT, "well_clear": 2000 * FT, "do365": 4000 * FT,
+                      "do365-noncoop": 2200 * FT}
+# the vertical separation (m) a preset sets with it when parameters.h0 is not given: DO-365's well-clear
+# volumes are cylinders (the other presets stay 2-D, as they were)
+SEPARATION_PRESETS_H0 = {"do365": 450 * FT, "do365-noncoop": 450 * FT}
+DEFAULT_CLIMB_RATE = 2.5  # m/s, a vehicle's vertical-speed limits when its scenario gives none
+DEFAULT_DESCENT_RATE = 2.5
 
 
 class ScenarioError(ValidationError):
@@ -36,6 +42,7 @@ class SensorParams:
     tau: float | None = None
     accel_sigma: float = 0.5
     dropout: float = 0.0
+    sigma_z: float = 0.0
 
     def time_constant(self, dt: float) -> float:
         """Low-pass time constant (s): given, or eq. (25) tau = max(0.01, 0.002 sigma) / dt."""
@@ -45,8 +52,9 @@ class SensorParams:
 
 
 def default_nmac_radius(R0: float, separation: str | None) -> float:
-    """The NMAC radius when none is given: 500 ft under the manned-aircraft presets, else R0 / 2 (m)."""
-    return 500 * FT if separation in ("well_clear", "nmac") else 0.5 * R0
+    """The NMAC radius when none is given: 500 ft under the manned-aircraft presets (well_clear, nmac, do365,
+    do365-noncoop), else R0 / 2 (m)."""
+    return 500 * FT if separation in ("well_clear", "nmac", "do365", "do365-noncoop") else 0.5 * R0
 
 
 @dataclass(frozen=True)
@@ -75,6 +83,13 @@ class Parameters:
     side_rule: str = "waypoint"
     altitude: float | None = None
     sensor: SensorParams = field(default_factory=SensorParams)
+    h0: float | None = None
+    altitude_reference: str | None = None
+
+    @property
+    def is_3d(self) -> bool:
+        """Whether the scenario flies in 3-D: a vertical separation ``h0`` (m) is set."""
+        return self.h0 is not None
 
     def __post_init__(self):
         if self.nmac_radius is None:
@@ -86,6 +101,24 @@ class Trajectory:
     t: np.ndarray
     xy: np.ndarray
     sigma_xy: np.ndarray | None = None
+    z: np.ndarray | None = None
+    sigma_z: np.ndarray | None = None
+
+    def at_z(self, time: float, default: float = 0.0):
+        """Altitude (m), vertical speed (m/s) and vertical sigma (m, or None) at ``time``, linearly
+        interpolated like `at`; a track without ``z`` flies level at ``default``."""
+        if self.z is None:
+            return float(default), 0.0, None
+        t = self.t
+        tt = min(max(time, t[0]), t[-1])
+        i = min(max(int(np.searchsorted(t, tt, side="right")) - 1, 0), len(t) - 2)
+        h = t[i + 1] - t[i]
+        w = (tt - t[i]) / h
+        z = self.z[i] + w * (self.z[i + 1] - self.z[i])
+        sig = None
+        if self.sigma_z is not None:
+            sig = float(self.sigma_z[i] + w * (self.sigma_z[i + 1] - self.sigma_z[i]))
+        return float(z), float((self.z[i + 1] - self.z[i]) / h), sig
 
     def at(self, time: float):
         """Position, velocity and sigma (or None) at ``time`` by linear interpolation."""
@@ -113,6 +146,24 @@ class Vehicle:
     sees: str = "all"
     heading: float | None = None
     trajectory: Trajectory | None = None
+    altitude: float | None = None  # start altitude (m); None: not given (0 m in a 3-D run)
+    goal_altitude: float | None = None  # None: hold the start altitude
+    climb_rate: float = DEFAULT_CLIMB_RATE  # vertical-speed limits (m/s, both >= 0)
+    descent_rate: float = DEFAULT_DESCENT_RATE
+
+    @property
+    def start_altitude(self) -> float:
+        """The altitude at t = 0 (m): ``altitude_m``, a track's first ``z``, else 0."""
+        if self.altitude is not None:
+            return float(self.altitude)
+        if self.trajectory is not None and self.trajectory.z is not None:
+            return float(self.trajectory.z[0])
+        return 0.0
+
+    @property
+    def target_altitude(self) -> float:
+        """The altitude the vehicle flies to (m): ``goal_altitude_m``, else its start altitude."""
+        return float(self.goal_altitude) if self.goal_altitude is not None else self.start_altitude
 
 
 @dataclass(frozen=True)
@@ -230,7 +281,7 @@ def _points(v, path, min_len=1):
 
 
 def _sensor(d, path):
-    allowed = ("sigma", "velocity_sigma", "filter", "tau", "accel_sigma", "dropout")
+    allowed = ("sigma", "velocity_sigma", "filter", "tau", "accel_sigma", "dropout", "sigma_z")
     _check_keys(d, path, allowed)
     return SensorParams(
         sigma=_number(d.get("sigma", 50.0), f"{path}.sigma", nonneg=True, maximum=1e6),
@@ -239,13 +290,14 @@ def _sensor(d, path):
         tau=_number(d.get("tau"), f"{path}.tau", positive=True, allow_none=True),
         accel_sigma=_number(d.get("accel_sigma", 0.5), f"{path}.accel_sigma", nonneg=True),
         dropout=_probability(d.get("dropout", 0.0), f"{path}.dropout"),
+        sigma_z=_number(d.get("sigma_z", 0.0), f"{path}.sigma_z", nonneg=True, maximum=1e6),
     )
 
 
 def _parameters(d, path="parameters"):
     allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
                "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
-               "side_rule", "altitude", "sensor")
+               "side_rule", "altitude", "sensor", "h0", "altitude_reference")
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
@@ -264,12 +316,21 @@ def _parameters(d, path="parameters"):
         side_rule=_string(d.get("side_rule", "waypoint"), f"{path}.side_rule", ("waypoint", "heading")),
         altitude=_number(d.get("altitude"), f"{path}.altitude", allow_none=True),
         sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
+        h0=_h0(d, sep, path),
+        altitude_reference=_string(d.get("altitude_reference"), f"{path}.altitude_reference", allow_none=True),
     )
     if p.dt > p.time_limit:
         _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
     if p.time_limit / p.dt > 5e6:
         _fail(f"{path}.time_limit", f"{p.time_limit / p.dt:.3g} steps is too many (at most 5e6)")
     return p
+
+
+def _h0(d, sep, path):
+    """``h0`` (m): given, else the preset's vertical separation, else None (2-D)."""
+    if d.get("h0") is not None:
+        return _number(d["h0"], f"{path}.h0", positive=True, maximum=1e5)
+    return SEPARATION_PRESETS_H0.get(sep)
 
 
 def _obstacle(d, path):
@@ -311,7 +372,7 @@ def _applicability(v, path):
 
 
 def _trajectory(d, path):
-    _check_keys(d, path, ("t", "xy", "sigma_xy"), required=("t", "xy"))
+    _check_keys(d, path, ("t", "xy", "sigma_xy", "z", "sigma_z"), required=("t", "xy"))
     t = d["t"]
     if not isinstance(t, (list, tuple)) or len(t) < 2:
         _fail(f"{path}.t", "needs at least two times")
@@ -331,11 +392,36 @@ def _trajectory(d, path):
             _fail(f"{path}.sigma_xy", "standard deviations must be non-negative")
     if t[0] < 0:
         _fail(f"{path}.t[0]", f"times are seconds from the scenario's start and may not be negative, got {t[0]}")
-    return Trajectory(t=t, xy=xy, sigma_xy=sig)
+    z = _series(d.get("z"), f"{path}.z", len(t))
+    sig_z = _series(d.get("sigma_z"), f"{path}.sigma_z", len(t), nonneg=True)
+    if sig_z is not None and z is None:
+        _fail(f"{path}.sigma_z", "given without z (altitudes)")
+    return Trajectory(t=t, xy=xy, sigma_xy=sig, z=z, sigma_z=sig_z)
+
+
+def _series(v, path, n, nonneg=False):
+    """An optional list of ``n`` numbers (one per trajectory time) as an array, or None."""
+    if v is None:
+        return None
+    if not isinstance(v, (list, tuple)):
+        _fail(path, f"expected a list of numbers, got {type(v).__name__}")
+    if len(v) != n:
+        _fail(path, f"has {len(v)} values for {n} times")
+    return np.array([_number(x, f"{path}[{i}]", nonneg=nonneg, maximum=1e6) for i, x in enumerate(v)])
+
+
+def _vertical_speed(v, path):
+    """``vertical_speed``: {"climb": m/s, "descent": m/s}, both >= 0 (defaults 2.5 m/s)."""
+    if v is None:
+        return DEFAULT_CLIMB_RATE, DEFAULT_DESCENT_RATE
+    _check_keys(v, path, ("climb", "descent"))
+    return (_number(v.get("climb", DEFAULT_CLIMB_RATE), f"{path}.climb", nonneg=True, maximum=1e3),
+            _number(v.get("descent", DEFAULT_DESCENT_RATE), f"{path}.descent", nonneg=True, maximum=1e3))
 
 
 def _vehicle(d, path):
-    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory")
+    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory", "altitude_m",
+               "goal_altitude_m", "vertical_speed")
     _check_keys(d, path, allowed, required=("id",))
     vid = _string(d["id"], f"{path}.id")
     guidance = _string(d.get("guidance", "dgc"), f"{path}.guidance")
@@ -361,10 +447,20 @@ def _vehicle(d, path):
         goal = _point(d["goal"], f"{path}.goal")
         speed = _number(d["speed"], f"{path}.speed", positive=True, maximum=1e4, minimum_positive=1e-3)
     hd = _number(d.get("heading_deg"), f"{path}.heading_deg", allow_none=True)
+    alt = _number(d.get("altitude_m"), f"{path}.altitude_m", allow_none=True, maximum=1e5)
+    goal_alt = _number(d.get("goal_altitude_m"), f"{path}.goal_altitude_m", allow_none=True, maximum=1e5)
+    if guidance == SCRIPTED:
+        for k in ("goal_altitude_m", "vertical_speed"):
+            if d.get(k) is not None:
+                _fail(f"{path}.{k}", "a 'scripted' vehicle flies its trajectory's z (give trajectory.z instead)")
+        if alt is not None and traj.z is not None:
+            _fail(f"{path}.altitude_m", "given with trajectory.z (the track's first z is its start altitude)")
+    climb, descent = _vertical_speed(d.get("vertical_speed"), f"{path}.vertical_speed")
     return Vehicle(
         id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
         sees=_string(d.get("sees", "all"), f"{path}.sees", SEES),
         heading=math.radians(hd) if hd is not None else None, trajectory=traj,
+        altitude=alt, goal_altitude=goal_alt, climb_rate=climb, descent_rate=descent,
     )
 
 
@@ -451,11 +547,17 @@ def scenario_to_dict(s: Scenario) -> dict:
     p = s.parameters
     sensor = dict(sigma=p.sensor.sigma, velocity_sigma=p.sensor.velocity_sigma, filter=p.sensor.filter,
                   tau=p.sensor.tau, accel_sigma=p.sensor.accel_sigma, dropout=p.sensor.dropout)
+    if p.sensor.sigma_z != 0.0:
+        sensor["sigma_z"] = p.sensor.sigma_z
     params = dict(R0=p.R0, separation=p.separation, nmac_radius=p.nmac_radius, dt=p.dt, K=p.K,
                   recognition_range_intruder=p.recognition_range_intruder,
                   recognition_range_obstacle_factor=p.recognition_range_obstacle_factor,
                   capture_radius=p.capture_radius, time_limit=p.time_limit, turn_rate_limit=p.turn_rate_limit,
                   side_rule=p.side_rule, altitude=p.altitude, sensor=sensor)
+    if p.h0 is not None:  # a 2-D scenario's dict stays as it was
+        params["h0"] = p.h0
+    if p.altitude_reference is not None:
+        params["altitude_reference"] = p.altitude_reference
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}
@@ -471,11 +573,20 @@ def scenario_to_dict(s: Scenario) -> dict:
             td = {"t": v.trajectory.t.tolist(), "xy": v.trajectory.xy.tolist()}
             if v.trajectory.sigma_xy is not None:
                 td["sigma_xy"] = v.trajectory.sigma_xy.tolist()
+            for k in ("z", "sigma_z"):
+                if getattr(v.trajectory, k) is not None:
+                    td[k] = getattr(v.trajectory, k).tolist()
             vd["trajectory"] = td
         else:
             vd.update(start=v.start.tolist(), goal=v.goal.tolist(), speed=v.speed)
             if v.heading is not None:
                 vd["heading_deg"] = math.degrees(v.heading)
+            if v.goal_altitude is not None:
+                vd["goal_altitude_m"] = v.goal_altitude
+            if (v.climb_rate, v.descent_rate) != (DEFAULT_CLIMB_RATE, DEFAULT_DESCENT_RATE):
+                vd["vertical_speed"] = {"climb": v.climb_rate, "descent": v.descent_rate}
+        if v.altitude is not None:
+            vd["altitude_m"] = v.altitude
         vehicles.append(vd)
     d = {"format": FORMAT, "name": s.name}
     if s.about:

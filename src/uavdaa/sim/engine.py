@@ -159,6 +159,13 @@ class Simulation:
             self.d_veh_hist[k] = self._own_dveh
         return own_sep
 
+    # hooks of the 3-D loop (`uavdaa.sim.vertical.Simulation3D`); nothing in 2-D
+    def _on_command(self, i, command) -> None:
+        """Vehicle ``i``'s law has decided ``command`` at this step."""
+
+    def _after_move(self) -> None:
+        """The vehicles have moved horizontally (before the recorded tracks and the metrics)."""
+
     # ------------------------------------------------------------------ one step
     def perceive(self) -> list:
         """What every vehicle perceives at the current step (a `Perception`, None for a recorded track).
@@ -222,6 +229,7 @@ class Simulation:
             dec += 1
             self.memory[i] = c.memory
             u[i] = c.heading_rate
+            self._on_command(i, c)
             if i == 0 and c.record is not None:
                 count_side(self.A, _SIDES.get(getattr(c.record, "side", None), 0))
                 if self.record_decisions:
@@ -232,6 +240,7 @@ class Simulation:
             u = np.clip(u, -rmax, rmax)
         self.cmd_hist[k] = np.where(self.active, u, np.nan)
         arc_step_inplace(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving, self.dt)
+        self._after_move()
         t = (k + 1) * self.dt
         if self._has_tracks:
             for i in np.flatnonzero(self.active & self.scripted):
@@ -342,6 +351,9 @@ def simulate(scenario, *, method=None, laws=None, seed=0, rng=None, filter=None,
             return simulate_fleet(sc, seed=seed, rng=rng, method=method, laws=laws, law_overrides=law_overrides,
                                   fleet_law_overrides=fleet_law_overrides, filter=filter, sensing=sensing,
                                   progress=progress)
-    sim = Simulation(sc, method=method, laws=laws, seed=seed, rng=rng, filter=filter, law_overrides=law_overrides,
-                     fleet_law_overrides=fleet_law_overrides, record_decisions=record_decisions)
+    cls = Simulation
+    if sc.parameters.h0 is not None:
+        from uavdaa.sim.vertical import Simulation3D as cls
+    sim = cls(sc, method=method, laws=laws, seed=seed, rng=rng, filter=filter, law_overrides=law_overrides,
+              fleet_law_overrides=fleet_law_overrides, record_decisions=record_decisions)
     return sim.run(progress=progress)

@@ -490,6 +490,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     other laws, or decision records.
     """
     sc = scenario
+    if sc.parameters.h0 is not None:
+        return "a 3-D scenario (parameters.h0 is set; the step loop flies altitudes)"
     kind = filter or sc.parameters.sensor.filter
     if kind not in FLEET_FILTERS:
         return f"filter {kind!r} (the fleet stepper has {', '.join(map(repr, FLEET_FILTERS))})"

@@ -31,7 +31,8 @@ class SimResult:
     of the others; ``distance_obstacles`` the ownship's signed distance to each obstacle;
     ``distance_vehicles`` its distance to each other vehicle. ``records`` are the ownship's
     decision records (`DecisionRecord`; the DGC law's are `DGCRecord`). ``engine`` is 'step' or
-    'fleet', the engine that flew it.
+    'fleet', the engine that flew it. A 3-D run (`uavdaa.sim.vertical`) adds ``altitudes`` (m) and
+    ``vertical_commands`` (m/s), indexed like ``positions``; None in 2-D.
     """
 
     scenario: object
@@ -59,6 +60,8 @@ class SimResult:
     obstacle_names: tuple = ()
     engine: str = "step"
     _metrics: dict | None = field(default=None, repr=False)
+    altitudes: np.ndarray | None = field(default=None, repr=False)  # (K, n) m, 3-D runs only
+    vertical_commands: np.ndarray | None = field(default=None, repr=False)  # (K, n) m/s, 3-D runs only
 
     # ------------------------------------------------------------------ metrics
     @property

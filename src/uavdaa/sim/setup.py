@@ -37,10 +37,41 @@ def steps_max(parameters) -> int:
 
 
 def zones_in_force(scenario) -> list:
-    """The obstacles a 2-D run flies among: all, or those whose vertical limits hold ``parameters.altitude``."""
+    """The obstacles a 2-D run flies among: all, or those whose vertical limits hold ``parameters.altitude``.
+
+    A 3-D run (``parameters.h0`` set) takes all of them and chooses per step by altitude
+    (`zones_in_band`)."""
+    if scenario.parameters.h0 is not None:
+        return list(scenario.obstacles)
     alt = scenario.parameters.altitude
     return [o for o in scenario.obstacles if alt is None or (
         (o.lower_limit_m is None or o.lower_limit_m <= alt) and (o.upper_limit_m is None or alt <= o.upper_limit_m))]
+
+
+def zones_in_band(obstacles, z, h0, reference=None) -> np.ndarray:
+    """Which zones block a vehicle at altitude ``z`` (m): those whose vertical limits meet its band.
+
+    A zone blocks while the band [z - h0, z + h0] overlaps its [lower_limit_m, upper_limit_m]
+    (a missing limit is open; limits inclusive), so a vehicle may overfly a low zone by more than h0
+    and pass under a high one. A zone whose ``vertical_reference`` is given and differs from
+    ``reference`` (the scenario's ``parameters.altitude_reference``, when set) blocks at every altitude:
+    AGL, AMSL and WGS84 are not converted into each other (terrain and geoid are unknown), so the
+    cautious reading holds.
+
+    Returns
+    -------
+    ndarray of bool
+        One flag per zone.
+    """
+    out = np.ones(len(obstacles), dtype=bool)
+    for j, o in enumerate(obstacles):
+        if reference is not None and o.vertical_reference is not None \
+                and o.vertical_reference.upper() != reference.upper():
+            continue
+        lo = -np.inf if o.lower_limit_m is None else o.lower_limit_m
+        hi = np.inf if o.upper_limit_m is None else o.upper_limit_m
+        out[j] = (z - h0 <= hi) and (z + h0 >= lo)
+    return out
 
 
 def polygon_set(scenario) -> PolygonSet:
