@@ -14,6 +14,8 @@ and ``_general`` (eq. 1, relative accuracy ~1e-10 or better, measured against mp
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -23,9 +25,13 @@ from uavdaa.risk._marcum import isotropic_batch, isotropic_p
 __all__ = [
     "collision_probability",
     "collision_probability_isotropic",
+    "collision_probability_cylinder",
+    "horizontal_cpa_time",
     "miss_distance",
     "pc_isotropic_scalar",
+    "pc_vertical_scalar",
     "protected_radius",
+    "vertical_probability",
 ]
 
 
@@ -284,3 +290,112 @@ def pc_general_scalar(mx, my, cxx, cxy, cyy, R, work):
     ``PC_WORK_SIZE`` floats the caller keeps, so a loop allocates nothing.
     """
     return disc_p_work(mx, my, cxx, cxy, cyy, R, work)
+
+
+# ---------------------------------------------------------------- the cylinder (3-D scenarios)
+_SQRT2 = math.sqrt(2.0)
+
+
+@numba.njit(cache=True)
+def pc_vertical_scalar(dz, sz, h0):
+    """P(|dz + e| < h0) for e ~ N(0, sz^2), scalar floats, callable from ``numba.njit`` code.
+
+    Closed form with the complementary error function, on |dz| (the law is symmetric):
+    ``0.5 (erfc((|dz| - h0) / (sz sqrt 2)) - erfc((|dz| + h0) / (sz sqrt 2)))``, which keeps its
+    relative accuracy in the upper tail (|dz| >> h0), where a difference of two erf values near 1
+    would cancel. ``sz`` 0 gives the indicator |dz| < h0.
+    """
+    a = abs(dz)
+    if not (sz > 0.0):
+        if a < h0:
+            return 1.0
+        return 0.0 if a >= h0 else np.nan
+    if a <= h0:  # the mass inside: 1 - the two tails, each small for a narrow error
+        return 1.0 - 0.5 * (math.erfc((h0 - a) / (sz * _SQRT2)) + math.erfc((h0 + a) / (sz * _SQRT2)))
+    return 0.5 * (math.erfc((a - h0) / (sz * _SQRT2)) - math.erfc((a + h0) / (sz * _SQRT2)))
+
+
+@numba.vectorize(["float64(float64, float64, float64)"], cache=True)
+def _vertical_probability(dz, sz, h0):
+    return pc_vertical_scalar(dz, sz, h0)
+
+
+def vertical_probability(dz, sigma_z, h0) -> np.ndarray:
+    """Probability that the vertical separation is under ``h0``: P(|dz + e_z| < h0), e_z ~ N(0, sigma_z^2).
+
+    Parameters
+    ----------
+    dz : array_like
+        Predicted vertical separation, intruder minus own (m).
+    sigma_z : array_like
+        Standard deviation of the relative altitude error (m), ``>= 0``; 0 gives the indicator.
+    h0 : array_like
+        Vertical separation (m), ``>= 0``.
+
+    Returns
+    -------
+    ndarray of float64
+        In [0, 1], broadcast shape of the inputs (0-d for scalars).
+
+    Examples
+    --------
+    >>> float(vertical_probability(0.0, 10.0, 10.0))  # erf(1 / sqrt 2), the one-sigma mass
+    0.6826894921370859
+    >>> float(vertical_probability(200.0, 0.0, 137.16))
+    0.0
+    """
+    dz = np.asarray(dz, dtype=np.float64)
+    sz = np.asarray(sigma_z, dtype=np.float64)
+    h0 = np.asarray(h0, dtype=np.float64)
+    _check_nonnegative("sigma_z", sz)
+    _check_nonnegative("h0", h0)
+    return np.asarray(_vertical_probability(dz, sz, h0))
+
+
+def horizontal_cpa_time(relative_position, relative_velocity) -> np.ndarray:
+    """Time of the closest horizontal approach (s) of the straight relative track, 0 when not closing.
+
+    The time eq. (4)'s miss distance is taken at: ``-(r . v) / |v|^2`` when ``r . v < 0``, else 0.
+    Shapes as `miss_distance`.
+    """
+    r = np.asarray(relative_position, dtype=np.float64)
+    v = np.asarray(relative_velocity, dtype=np.float64)
+    r, v = np.broadcast_arrays(r, v)
+    rv = r[..., 0] * v[..., 0] + r[..., 1] * v[..., 1]
+    v2 = v[..., 0] ** 2 + v[..., 1] ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = -rv / v2
+    return np.where((rv < 0.0) & (v2 > 0.0), t, 0.0)
+
+
+def collision_probability_cylinder(relative_position, relative_velocity, dz, dvz, sigma, sigma_z, R0, h0):
+    """Eq. (3) extended to the cylinder R0 x h0: P = P_horizontal x P(|dz(t*) + e_z| < h0).
+
+    The horizontal factor is eq. (3) (`collision_probability_isotropic` with sigma_x = sigma_y =
+    ``sigma`` at eq. (4)'s miss distance); the vertical error is an independent Gaussian, and the
+    vertical separation is predicted at the time t* of the closest horizontal approach
+    (`horizontal_cpa_time`): dz(t*) = dz + dvz t*.
+
+    Parameters
+    ----------
+    relative_position, relative_velocity : array_like, shape (..., 2)
+        Intruder minus own, m and m/s.
+    dz, dvz : array_like
+        Altitude (m) and vertical speed (m/s), intruder minus own.
+    sigma : array_like
+        Isotropic horizontal standard deviation sqrt(sigma_x sigma_y) (m).
+    sigma_z : array_like
+        Standard deviation of the relative altitude (m).
+    R0, h0 : array_like
+        Horizontal and vertical separation (m).
+
+    Returns
+    -------
+    ndarray of float64
+        P in [0, 1].
+    """
+    rho = miss_distance(relative_position, relative_velocity)
+    t = horizontal_cpa_time(relative_position, relative_velocity)
+    ph = collision_probability_isotropic(rho, sigma, sigma, R0)
+    pv = vertical_probability(np.asarray(dz, dtype=float) + np.asarray(dvz, dtype=float) * t, sigma_z, h0)
+    return ph * pv
