@@ -18,6 +18,7 @@ from uavdaa.geometry.arcs import contains_kernel, union_kernel
 from uavdaa.geometry.polygon import distance_kernel, inside_kernel, segment_nearest
 from uavdaa.risk.probability import PC_WORK_SIZE, pc_general_scalar as _pc_general_scalar
 from uavdaa.risk.probability import pc_isotropic_scalar as _pc_isotropic_scalar
+from uavdaa.risk.probability import pc_vertical_scalar as _pc_vertical_scalar
 
 HALF_PI = 0.5 * math.pi
 
@@ -192,6 +193,155 @@ def _closest_within(rx, ry, wx, wy, T):
 
 
 @numba.njit(cache=True)
+def _closest_between(rx, ry, wx, wy, t0, t1):
+    """Minimum of |r + w t| over t in [t0, t1] (t1 may be inf)."""
+    w2 = wx * wx + wy * wy
+    t = t0
+    if w2 > 0.0:
+        t = -(rx * wx + ry * wy) / w2
+        if t < t0:
+            t = t0
+        elif t > t1:
+            t = t1
+    return math.hypot(rx + wx * t, ry + wy * t)
+
+
+@numba.njit(cache=True)
+def vertical_window(dz, dw, hp, T):
+    """The times in [0, T] when the vertical separation |dz + dw t| is under ``hp`` (m).
+
+    ``dz`` (m) and ``dw`` (m/s) are intruder minus own. Returns ``(ta, tb)``; ``ta > tb`` when empty.
+    A constant separation under ``hp`` gives ``(0, T)``.
+    """
+    if dw == 0.0:
+        if abs(dz) < hp:
+            return 0.0, T
+        return 1.0, 0.0
+    t1 = (-hp - dz) / dw
+    t2 = (hp - dz) / dw
+    if t1 > t2:
+        t1, t2 = t2, t1
+    return max(t1, 0.0), min(t2, T)
+
+
+@numba.njit(cache=True)
+def _window_blocked(rx, ry, vix, viy, V, th, Rp, ta, tb):
+    wx = vix - V * math.cos(th)
+    wy = viy - V * math.sin(th)
+    return _closest_between(rx, ry, wx, wy, ta, tb) < Rp
+
+
+@numba.njit(cache=True)
+def _circle_cuts(cx, cy, V, qx, qy, rho, cuts, n):
+    """Headings th where v - V u(th) (v = (cx, cy)) is on the circle of centre q and radius rho."""
+    dx = cx - qx
+    dy = cy - qy
+    d = math.hypot(dx, dy)
+    if d == 0.0 or V == 0.0:
+        return n
+    k = (d * d + V * V - rho * rho) / (2.0 * V * d)
+    if k > 1.0 or k < -1.0:
+        return n
+    a = math.acos(k)
+    delta = math.atan2(dy, dx)
+    cuts[n] = delta - a
+    cuts[n + 1] = delta + a
+    return n + 2
+
+
+@numba.njit(cache=True)
+def _line_cuts(cx, cy, V, ex, ey, cuts, n):
+    """Headings th where v - V u(th) lies on the line through the origin along (ex, ey)."""
+    nx = -ey
+    ny = ex
+    k = (nx * cx + ny * cy) / V
+    if k > 1.0 or k < -1.0:
+        return n
+    a = math.acos(k)
+    nu = math.atan2(ny, nx)
+    cuts[n] = nu - a
+    cuts[n + 1] = nu + a
+    return n + 2
+
+
+@numba.njit(cache=True)
+def intruder_band_window(rx, ry, vix, viy, V, Rp, ta, tb, out_s, out_l):
+    """Own headings whose straight track comes within ``Rp`` of the intruder between times ``ta`` and ``tb``.
+
+    The 3-D extension's band: the horizontal conflict restricted to the window of vertical conflict
+    (`vertical_window`, and the look-ahead). With ``ta`` 0 and ``tb`` inf it is `intruder_band`
+    (called then, so the 2-D band is unchanged). In relative-velocity space w = v_i - V u(th) the
+    headings blocked in [ta, tb] are those whose w lies in the union over s in [1/tb, 1/ta] of the
+    discs of centre -r s and radius Rp s: the convex hull of the two end discs, bounded by their
+    circles and by the collision cone's two lines through the origin. The heading circle crosses
+    that boundary at most eight times (closed forms); each piece between crossings is tested at its
+    middle by the exact minimum of |r + w t| over [ta, tb]. Writes up to four arcs, returns the count.
+    """
+    if ta > tb or not (V > 0.0):
+        return 0
+    R = math.hypot(rx, ry)
+    if ta == 0.0 and tb == np.inf:
+        return intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l)
+    if ta == 0.0 and not (R > Rp):
+        # inside the protected radius during a vertical conflict: the 2-D rule (closing headings)
+        return intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l)
+    cuts = np.empty(8)
+    n = 0
+    if ta > 0.0:
+        n = _circle_cuts(vix, viy, V, -rx / ta, -ry / ta, Rp / ta, cuts, n)
+    if tb < np.inf and tb > 0.0:
+        n = _circle_cuts(vix, viy, V, -rx / tb, -ry / tb, Rp / tb, cuts, n)
+    if R > Rp:
+        beta = math.atan2(-ry, -rx)
+        a = math.asin(Rp / R)
+        n = _line_cuts(vix, viy, V, math.cos(beta - a), math.sin(beta - a), cuts, n)
+        n = _line_cuts(vix, viy, V, math.cos(beta + a), math.sin(beta + a), cuts, n)
+    if n == 0:
+        if _window_blocked(rx, ry, vix, viy, V, 0.0, Rp, ta, tb):
+            out_s[0] = -math.pi
+            out_l[0] = TWO_PI
+            return 1
+        return 0
+    c = np.sort(np.array([wrap_scalar(x) for x in cuts[:n]]))
+    # pieces [c[q], c[q + 1]] and the wrap-around piece [c[n-1], c[0] + 2 pi]
+    k = 0
+    first_blocked = False
+    start = 0.0
+    open_arc = False
+    for q in range(n):
+        a0 = c[q]
+        a1 = c[q + 1] if q + 1 < n else c[0] + TWO_PI
+        if a1 - a0 <= 1e-12:
+            continue
+        b = _window_blocked(rx, ry, vix, viy, V, 0.5 * (a0 + a1), Rp, ta, tb)
+        if b and not open_arc:
+            start = a0
+            open_arc = True
+        elif not b and open_arc:
+            if k < out_s.shape[0]:
+                out_s[k] = wrap_scalar(start)
+                out_l[k] = a0 - start
+                k += 1
+            open_arc = False
+        if q == 0:
+            first_blocked = b
+    if open_arc:
+        end = c[0] + TWO_PI
+        if first_blocked and k > 0 and abs(wrap_scalar(out_s[0]) - wrap_scalar(c[0])) < 1e-15:
+            # the arc that runs over the wrap joins the first one
+            out_l[0] = out_l[0] + (end - start)
+            out_s[0] = wrap_scalar(start)
+        elif k < out_s.shape[0]:
+            out_s[k] = wrap_scalar(start)
+            out_l[k] = end - start
+            k += 1
+    if k == 1 and out_l[0] >= TWO_PI - 1e-12:
+        out_s[0] = -math.pi
+        out_l[0] = TWO_PI
+    return k
+
+
+@numba.njit(cache=True)
 def miss_distance_scalar(rx, ry, wx, wy):
     """Eq. (4): closest-approach distance of the relative track if closing, else the range."""
     R = math.hypot(rx, ry)
@@ -249,11 +399,12 @@ def yielded_radius(Rp, R0, give):
 
 @numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l):
+                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb):
     """Bands of the recognised intruders with band radius `yielded_radius` (Rp for ``give`` 0).
 
     Writes from index 0 of b_s/b_l/b_o and the intruders' entries of the per-object arrays; returns
-    the number of bands.
+    the number of bands. ``o_ta``/``o_tb`` are each intruder's window of vertical conflict (s): 0 and
+    inf in 2-D (the paper's band); an empty window (ta > tb) blocks nothing (`intruder_band_window`).
     """
     ux = math.cos(theta_way) * V
     uy = math.sin(theta_way) * V
@@ -271,7 +422,16 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
         o_clear[i] = R - Rb
         o_inside[i] = R <= Rb
         o_ahead[i] = False
-        k = intruder_band(rx, ry, vix, viy, V, Rb, tmp_s, tmp_l)
+        ta = o_ta[i]
+        tb = o_tb[i]
+        windowed = not (ta == 0.0 and tb == np.inf)
+        if windowed:
+            k = intruder_band_window(rx, ry, vix, viy, V, Rb, ta, tb, tmp_s, tmp_l)
+            if ta > tb:
+                o_clear[i] = np.inf  # vertically clear over the look-ahead: no object to escape from
+                o_inside[i] = False
+        else:
+            k = intruder_band(rx, ry, vix, viy, V, Rb, tmp_s, tmp_l)
         for q in range(k):
             if contains_kernel(tmp_s[q], tmp_l[q], phi):
                 o_ahead[i] = True
@@ -282,7 +442,11 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
             if contains_kernel(tmp_s[q], tmp_l[q], theta_way):
                 blocks = True
         if blocks and V > 0.0:
-            dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
+            if windowed:
+                t_way = min(tb, max(0.0, R_way - capture_radius) / V)
+                dmin = _closest_between(rx, ry, vix - ux, viy - uy, ta, t_way) if ta <= t_way else np.inf
+            else:
+                dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
             if dmin > Rb:
                 k = 0
         for q in range(k):
@@ -295,20 +459,23 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
-                  int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius):
+                  int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
     (R at the right edge, R at the left edge, band radius, clearance, recognised, P, Rp,
-    inside-the-band-radius flag, band-holds-the-current-heading flag), and the number of intruder
-    bands. ``int_cov`` (N, 2, 2) is read when ``exact`` (an array with fewer rows: the sigmas alone).
+    inside-the-band-radius flag, band-holds-the-current-heading flag), the number of intruder
+    bands and each intruder's window of vertical conflict (start, end; s). ``int_cov`` (N, 2, 2) is
+    read when ``exact`` (an array with fewer rows: the sigmas alone). ``int_vert`` (N, 3) holds each
+    intruder's [altitude, vertical speed, sigma_z] and ``own_vert`` [altitude, vertical speed, h0,
+    look-ahead] in 3-D; an ``int_vert`` with fewer rows is the paper's 2-D case.
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
     M = N + J
-    b_s = np.empty(2 * N + J)
-    b_l = np.empty(2 * N + J)
-    b_o = np.empty(2 * N + J, dtype=np.int64)
+    b_s = np.empty(4 * N + J)
+    b_l = np.empty(4 * N + J)
+    b_o = np.empty(4 * N + J, dtype=np.int64)
     o_Rlo = np.zeros(M)
     o_Rhi = np.zeros(M)
     o_Rb = np.zeros(M)
@@ -318,8 +485,11 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     o_Rp = np.zeros(N)
     o_inside = np.zeros(M, dtype=np.bool_)
     o_ahead = np.zeros(M, dtype=np.bool_)  # the band holds the current heading
-    tmp_s = np.empty(2)
-    tmp_l = np.empty(2)
+    tmp_s = np.empty(4)
+    tmp_l = np.empty(4)
+    o_ta = np.zeros(N)
+    o_tb = np.full(N, np.inf)
+    three_d = int_vert.shape[0] == N and N > 0
     theta_way = math.atan2(wy - py, wx - px)
     R_way = math.hypot(wx - px, wy - py)
     use_cov = exact and int_cov.shape[0] == N
@@ -343,12 +513,25 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
             cxy = 0.5 * (int_cov[i, 0, 1] + int_cov[i, 1, 0])
             cyy = int_cov[i, 1, 1]
         P, s_p = intruder_probability(rx, ry, wrx, wry, s, cxx, cxy, cyy, use_cov, R0, work)
+        if three_d:
+            # the cylinder: P(|dz(t*) + e_z| < h0) at the closest horizontal approach t*, and the
+            # vertical window of conflict with h0 grown by 3 sigma_z P as Rp is by eq. (6)
+            dz = int_vert[i, 0] - own_vert[0]
+            dw = int_vert[i, 1] - own_vert[1]
+            sz = int_vert[i, 2]
+            if not (sz >= 0.0 and sz < np.inf):
+                sz = 0.0
+            w2 = wrx * wrx + wry * wry
+            rw = rx * wrx + ry * wry
+            tc = -rw / w2 if (w2 > 0.0 and rw < 0.0) else 0.0
+            P = P * _pc_vertical_scalar(dz + dw * tc, sz, own_vert[2])
+            o_ta[i], o_tb[i] = vertical_window(dz, dw, own_vert[2] + 3.0 * sz * P, own_vert[3])
         o_P[i] = P
         o_Rp[i] = R0 + 3.0 * s_p * P
         o_Rlo[i] = R
         o_Rhi[i] = R
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, 0.0,
-                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l)
+                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb)
     nb_int = nb
     for j in range(J):
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
@@ -373,7 +556,8 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         b_l[nb] = length
         b_o[nb] = o
         nb += 1
-    return (b_s[:nb], b_l[:nb], b_o[:nb], o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int)
+    return (b_s[:nb], b_l[:nb], b_o[:nb], o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int,
+            o_ta, o_tb)
 
 
 @numba.njit(cache=True)
@@ -468,15 +652,15 @@ def _turn_away(px, py, phi, psi, R0, N, o_rec, o_clear, poly_x, poly_y, poly_off
 
 @numba.njit(cache=True)
 def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead):
+                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb):
     """All bands with the intruders' radii given up by ``give`` (the polygons' bands unchanged)."""
     N = int_pos.shape[0]
     n_poly = b_s.shape[0] - nb_int
-    y_s = np.empty(2 * N + n_poly)
-    y_l = np.empty(2 * N + n_poly)
-    y_o = np.empty(2 * N + n_poly, dtype=np.int64)
+    y_s = np.empty(4 * N + n_poly)
+    y_l = np.empty(4 * N + n_poly)
+    y_o = np.empty(4 * N + n_poly, dtype=np.int64)
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                         y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(2), np.empty(2))
+                         y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(4), np.empty(4), o_ta, o_tb)
     for q in range(n_poly):
         y_s[nb + q] = b_s[nb_int + q]
         y_l[nb + q] = b_l[nb_int + q]
@@ -496,6 +680,25 @@ def _all_blocked(b_s, b_l, b_o, theta_way):
 @numba.njit(cache=True)
 def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner,
                int_cov):
+    """One DGC decision (Algorithm 1 with eqs. 3-14), in 2-D: `dgc_decide_3d` without the vertical."""
+    return _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner,
+                   int_cov, np.empty((0, 3)), np.empty(4))
+
+
+@numba.njit(cache=True)
+def dgc_decide_3d(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner,
+                  int_cov, int_vert, own_vert):
+    """One DGC decision of the 3-D extension: the 2-D decision with each intruder's band restricted to
+    its window of vertical conflict (see `collect_bands`: ``int_vert`` (N, 3) [altitude m, vertical
+    speed m/s, sigma_z m] of the intruders, ``own_vert`` [altitude, vertical speed, h0, look-ahead s]).
+    Returns what `dgc_decide` returns."""
+    return _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner,
+                   int_cov, int_vert, own_vert)
+
+
+@numba.njit(cache=True)
+def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side, prev_owner,
+            int_cov, int_vert, own_vert):
     """One DGC decision (Algorithm 1 with eqs. 3-14).
 
     ``state`` = [x, y, heading, speed, goal_x, goal_y]; ``cfg`` the parameters in the CFG_* layout
@@ -524,9 +727,9 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
     r_max = cfg[CFG_RMAX]
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
-    (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int) = collect_bands(
-        px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
-        int_pos, int_vel, int_s, int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE])
+    (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
+     o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
+                           int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way
@@ -540,24 +743,24 @@ def dgc_decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s
         R_way = math.hypot(wx - px, wy - py)
         cap = cfg[CFG_CAPTURE]
         y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap, 2.0,
-                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead)
+                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
         if _all_blocked(y_s, y_l, y_o, theta_way):
             zones_only = True
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead)
+                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
         else:
             lo = 0.0
             hi = 2.0
             for _ in range(_YIELD_STEPS):
                 mid = 0.5 * (lo + hi)
                 y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0,
-                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead)
+                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
                 if _all_blocked(y_s, y_l, y_o, theta_way):
                     lo = mid
                 else:
                     hi = mid
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead)
+                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
             for i in range(N):
                 if o_rec[i]:
                     o_Rp[i] = o_Rb[i]  # the record shows the radius flown

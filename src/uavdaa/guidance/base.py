@@ -189,7 +189,7 @@ class GuidanceLaw(Protocol):
 
 # scenario `Parameters` fields a law takes from the scenario when it has a parameter of that name
 SCENARIO_KEYS = ("K", "R0", "dt", "capture_radius", "time_limit", "turn_rate_limit", "recognition_range_intruder",
-                 "side_rule")
+                 "side_rule", "h0", "lookahead_time")
 
 
 def law_parameters(cls_or_law) -> tuple:

@@ -26,6 +26,7 @@ from uavdaa.guidance._kernel import (
     INSIDE,
     RESOLVING,
     dgc_decide,
+    dgc_decide_3d,
     packed_recognised,
     unpack,
 )
@@ -62,6 +63,10 @@ def _warm_up():
     dgc_decide(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
                np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
                np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV)
+    dgc_decide_3d(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
+                  np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
+                  np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV, np.array([[10.0, 1.0, 0.0]]),
+                  np.array([0.0, 0.0, 30.0, 60.0]))
     _WARM[0] = True
 
 
@@ -83,13 +88,19 @@ class DGCRecord(DecisionRecord):
     the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
     """
 
-    __slots__ = ("_theorem_bits", "intruder_ids", "_packed")
+    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason")
 
-    def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids):
+    def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids,
+                 dimension=None, vertical_speed=None, reason=None):
         DecisionRecord.__init__(self, time, heading_rate, status, side, defining_object)
         self._theorem_bits = theorem_bits
         self.intruder_ids = intruder_ids
         self._packed = packed
+        # 3-D only (None in 2-D): which dimension resolved ('horizontal', 'vertical' or None when
+        # clear), the vertical speed commanded (m/s) and why the vertical was used
+        self.dimension = dimension
+        self.vertical_speed = vertical_speed
+        self.reason = reason
 
     theta_way = property(lambda self: float(self._packed[0]), doc="Bearing of the waypoint (rad).")
     edge_right = property(lambda self: float(self._packed[1]), doc="Right (clockwise) edge of the component (rad).")
@@ -150,13 +161,16 @@ class DGCRecord(DecisionRecord):
 
     def extra(self) -> dict:
         f = _json_float
-        return {
+        d = {
             "theta_way": f(self.theta_way), "edge": self.edge, "target": f(self.target), "psi_d": f(self.psi_d),
             "R_d": f(self.R_d), "V_d": f(self.V_d), "theorems": list(self.theorems),
             "arcs": [list(a) for a in self.arcs],
             "probability": [f(x) for x in self.probability], "protected_radius": [f(x) for x in self.protected_radius],
             "intruder_ids": list(self.intruder_ids),
         }
+        if self.vertical_speed is not None:  # a 3-D decision
+            d.update(dimension=self.dimension, vertical_speed=f(self.vertical_speed), reason=self.reason)
+        return d
 
     def __repr__(self):
         return (f"DGCRecord(t={self.time:.1f}, status={self.status!r}, side={self.side!r}, "
@@ -206,6 +220,14 @@ class DGC(LawBase):
         When every heading is blocked: 'keep-zones' keeps the zones and gives up intruder margin
         (Rp towards R0, then below) by the least amount that frees a heading; 'nearest' escapes
         from the object with the least clearance, zone or intruder (the behaviour before).
+    h0 : float or None
+        Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
+        the paper's 2-D law. Used when the own state and the perception carry altitudes.
+    lookahead_time : float or None
+        Look-ahead (s) of the 3-D bands: a conflict later than this blocks nothing; None: unbounded.
+    vertical : bool
+        In 3-D, resolve with a vertical-speed command (bounded by the vehicle's limits) when every
+        heading is blocked or the goal altitude is above or below; False: horizontal only.
 
     Examples
     --------
@@ -228,6 +250,9 @@ class DGC(LawBase):
     dt: float = 0.1
     probability: str = "paper"
     squeeze: str = "keep-zones"
+    h0: float | None = None
+    lookahead_time: float | None = None
+    vertical: bool = True
 
     def validate(self):
         super().validate()
@@ -235,6 +260,9 @@ class DGC(LawBase):
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
         require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
+        for key in ("h0", "lookahead_time"):
+            if p[key] is not None:
+                require_positive(p, (key,))
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -287,11 +315,16 @@ class DGC(LawBase):
                     prev_owner = n + key[1]
                 elif key[1] in world.intruder_ids:
                     prev_owner = world.intruder_ids.index(key[1])
-        u, status, side, owner, th, packed = dgc_decide(
-            state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
-            self._covariance(world, n),
-        )
+        three_d = self.h0 is not None and own.altitude is not None and world.intruder_altitudes is not None
+        if three_d:
+            (u, status, side, owner, th, packed), w_cmd, dimension, reason = self._command_3d(
+                own, world, state, prev, prev_owner, n)
+        else:
+            u, status, side, owner, th, packed = dgc_decide(
+                state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+                world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
+                self._covariance(world, n),
+            )
         key = None
         if owner < 0:
             defining = None
@@ -301,6 +334,72 @@ class DGC(LawBase):
         else:
             defining = poly.names[owner - n]
             key = ("polygon", owner - n)
+        if three_d:
+            name = "vertical" if dimension == "vertical" else STATUS_NAMES[status]
+            record = DGCRecord(own.time, u, name, SIDE_NAMES[side], packed, defining, th, world.intruder_ids,
+                               dimension=dimension, vertical_speed=w_cmd, reason=reason)
+            return Command(u, record, (side, key) if status == RESOLVING else None, vertical_speed=w_cmd)
         record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
                            world.intruder_ids)
         return Command(u, record, (side, key) if status == RESOLVING else None)
+
+    # ------------------------------------------------------------------ the 3-D extension
+    def _command_3d(self, own, world, state, prev, prev_owner, n):
+        """One 3-D decision: the kernel at the nominal vertical speed, then, when that leaves the
+        waypoint bearing blocked and every heading is blocked or the goal altitude is above or below,
+        at the vertical-speed limits (the first that frees the waypoint bearing is flown)."""
+        from uavdaa.kinematics import altitude_capture_rate
+
+        poly = world.polygons
+        z = float(own.altitude)
+        goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
+        climb, descent = float(own.climb_rate), float(own.descent_rate)
+        w_nom = float(altitude_capture_rate(z, goal_z, self.K, climb, descent, self.dt))
+        sz = world.intruder_sigma_z if world.intruder_sigma_z is not None else np.zeros(n)
+        vs = world.intruder_vertical_speeds if world.intruder_vertical_speeds is not None else np.zeros(n)
+        int_vert = np.ascontiguousarray(np.column_stack([np.asarray(world.intruder_altitudes, float).reshape(n),
+                                                         np.asarray(vs, float).reshape(n),
+                                                         np.asarray(sz, float).reshape(n)]).reshape(n, 3))
+        T = float(self.lookahead_time) if self.lookahead_time is not None else np.inf
+        cov = self._covariance(world, n)
+
+        def decide(w, cfg=self._cfg):
+            return dgc_decide_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+                                 world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg,
+                                 prev, prev_owner, cov, int_vert, np.array((z, w, float(self.h0), T)))
+
+        res = decide(w_nom)
+        plain = self._cfg
+        all_blocked = res[1] in (ESCAPE, INSIDE)
+        if self._cfg[CFG_SQUEEZE] > 0.5 and n and self.vertical:
+            # the squeeze rule frees a heading by giving up intruder margin when every heading is
+            # blocked: the law without it tells whether every heading was blocked
+            plain = self._cfg.copy()
+            plain[CFG_SQUEEZE] = 0.0
+            all_blocked = decide(w_nom, plain)[1] in (ESCAPE, INSIDE)
+        w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
+        if (res[1] != CLEAR or all_blocked) and self.vertical:
+            off = goal_z - z
+            if all_blocked or abs(off) > 1e-6:
+                owner = res[3]
+                if not 0 <= owner < n and n:  # no defining intruder (clear after the squeeze): the nearest
+                    owner = int(np.argmin(np.hypot(*(world.intruder_positions - own.position).T)))
+                if 0 <= owner < n:
+                    up_first = z >= int_vert[owner, 0]  # away from the defining intruder
+                else:
+                    up_first = off >= 0
+                cands = [climb, -descent] if up_first else [-descent, climb]
+                if not all_blocked:  # the goal is above or below: only towards it, faster than nominal
+                    cands = [climb if off > 0 else -descent]
+                for w in cands:
+                    if w == 0.0 or w == w_nom:
+                        continue
+                    r2 = decide(w, plain)  # clear without giving up margin
+                    if r2[1] == CLEAR:
+                        res, w_cmd, dimension = r2, w, "vertical"
+                        reason = ("every heading blocked" if all_blocked else
+                                  f"the goal altitude is {'above' if off > 0 else 'below'}")
+                        break
+                if dimension != "vertical":
+                    reason = "no vertical speed within the limits frees the waypoint bearing"
+        return res, w_cmd, dimension, reason

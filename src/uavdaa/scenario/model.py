@@ -85,6 +85,7 @@ class Parameters:
     sensor: SensorParams = field(default_factory=SensorParams)
     h0: float | None = None
     altitude_reference: str | None = None
+    lookahead_time: float | None = None
 
     @property
     def is_3d(self) -> bool:
@@ -297,7 +298,7 @@ def _sensor(d, path):
 def _parameters(d, path="parameters"):
     allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
                "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
-               "side_rule", "altitude", "sensor", "h0", "altitude_reference")
+               "side_rule", "altitude", "sensor", "h0", "altitude_reference", "lookahead_time")
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
@@ -318,6 +319,8 @@ def _parameters(d, path="parameters"):
         sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
         h0=_h0(d, sep, path),
         altitude_reference=_string(d.get("altitude_reference"), f"{path}.altitude_reference", allow_none=True),
+        lookahead_time=_number(d.get("lookahead_time"), f"{path}.lookahead_time", positive=True, allow_none=True,
+                               maximum=1e5),
     )
     if p.dt > p.time_limit:
         _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
@@ -558,6 +561,8 @@ def scenario_to_dict(s: Scenario) -> dict:
         params["h0"] = p.h0
     if p.altitude_reference is not None:
         params["altitude_reference"] = p.altitude_reference
+    if p.lookahead_time is not None:
+        params["lookahead_time"] = p.lookahead_time
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}

@@ -1,0 +1,178 @@
+"""DGC's 3-D extension (issue 13): windowed bands against brute force, the 2-D case unchanged, the vertical."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from uavdaa.guidance._kernel import (
+    _closest_between,
+    dgc_decide,
+    dgc_decide_3d,
+    intruder_band,
+    intruder_band_window,
+    vertical_window,
+)
+from uavdaa.guidance.blocked import blocked_headings, blocked_headings_3d, in_conflict_3d
+from uavdaa.guidance.dgc import DGC
+from uavdaa.scenario.model import scenario_from_dict
+from uavdaa.sim.engine import simulate
+
+
+def brute_blocked(rx, ry, vix, viy, V, Rp, ta, tb, th):
+    """Sampled times: is the track within Rp of the intruder at some t in [ta, tb]? (no closed form)"""
+    wx = vix - V * np.cos(th)
+    wy = viy - V * np.sin(th)
+    hi = tb if math.isfinite(tb) else ta + 2000.0
+    t = np.linspace(ta, hi, 4001)
+    d = np.hypot(rx + wx[:, None] * t[None, :], ry + wy[:, None] * t[None, :])
+    return d.min(axis=1) < Rp, d.min(axis=1)
+
+
+def in_arcs(s, l, th):
+    d = (th[:, None] - s[None, :]) % (2 * np.pi)
+    return (d <= l[None, :]).any(axis=1)
+
+
+@settings(max_examples=150, deadline=None)
+@given(R=st.floats(80, 2000), b=st.floats(-math.pi, math.pi), vi=st.floats(0, 40), ci=st.floats(-math.pi, math.pi),
+       V=st.floats(5, 30), Rp=st.floats(20, 70), ta=st.floats(0, 60), span=st.floats(0.5, 120))
+def test_windowed_band_against_sampled_times(R, b, vi, ci, V, Rp, ta, span):
+    rx, ry = R * math.cos(b), R * math.sin(b)
+    vix, viy = vi * math.cos(ci), vi * math.sin(ci)
+    tb = ta + span
+    s, l = np.empty(4), np.empty(4)
+    k = intruder_band_window(rx, ry, vix, viy, V, Rp, ta, tb, s, l)
+    th = np.linspace(-math.pi, math.pi, 721)[:-1]
+    got = in_arcs(s[:k], l[:k], th)
+    ref, dmin = brute_blocked(rx, ry, vix, viy, V, Rp, ta, tb, th)
+    # the sampled reference is exact away from the boundary (within a sample step of Rp: undecided)
+    step = np.hypot(vix - V * np.cos(th), viy - V * np.sin(th)) * (tb - ta) / 4000
+    sure = np.abs(dmin - Rp) > step + 1e-6
+    # a heading whose exact minimum (closed form) is at the boundary is undecided too
+    exact = np.array([_closest_between(rx, ry, vix - V * math.cos(x), viy - V * math.sin(x), ta, tb) for x in th])
+    sure &= np.abs(exact - Rp) > 1e-6
+    assert np.array_equal(got[sure], ref[sure])
+
+
+@settings(max_examples=100, deadline=None)
+@given(R=st.floats(60, 2000), b=st.floats(-math.pi, math.pi), vi=st.floats(0, 40), ci=st.floats(-math.pi, math.pi),
+       V=st.floats(5, 30), Rp=st.floats(20, 70))
+def test_unbounded_window_is_the_paper_band(R, b, vi, ci, V, Rp):
+    args = (R * math.cos(b), R * math.sin(b), vi * math.cos(ci), vi * math.sin(ci), V, Rp)
+    s1, l1, s2, l2 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    k1 = intruder_band(*args, s1, l1)
+    k2 = intruder_band_window(*args, 0.0, np.inf, s2, l2)
+    assert k1 == k2 and np.array_equal(s1[:k1], s2[:k2]) and np.array_equal(l1[:k1], l2[:k2])
+
+
+def test_vertical_window():
+    assert vertical_window(100.0, -2.0, 30.0, np.inf) == (35.0, 65.0)
+    assert vertical_window(100.0, 2.0, 30.0, np.inf)[0] > vertical_window(100.0, 2.0, 30.0, np.inf)[1]  # opening
+    assert vertical_window(10.0, 0.0, 30.0, 60.0) == (0.0, 60.0)
+    ta, tb = vertical_window(40.0, 0.0, 30.0, 60.0)
+    assert ta > tb
+
+
+def test_blocked_3d_matches_2d_co_altitude_and_clears_above():
+    intr = [((300.0, 20.0), (-15.0, 0.0))]
+    two = blocked_headings((0, 0), 20.0, intruders=intr, R0=50.0)
+    three = blocked_headings_3d((0, 0), 20.0, altitude=100.0, intruders=[(*intr[0], 100.0, 0.0)], R0=50.0, h0=30.0)
+    assert two == three
+    assert blocked_headings_3d((0, 0), 20.0, altitude=100.0, intruders=[(*intr[0], 200.0, 0.0)], R0=50.0, h0=30.0) == []
+    # climbing through the own altitude during the horizontal conflict: blocked again, a narrower set
+    climbing = blocked_headings_3d((0, 0), 20.0, altitude=100.0, intruders=[(*intr[0], 60.0, 4.0)], R0=50.0, h0=30.0)
+    assert climbing and sum(b - a for a, b in climbing) <= sum(b - a for a, b in two) + 1e-12
+
+
+def _random_decision(rng, N):
+    state = np.array([0.0, 0.0, rng.uniform(-3, 3), rng.uniform(5, 25), rng.uniform(300, 900), rng.uniform(-300, 300)])
+    ip = rng.uniform(-400, 400, (N, 2))
+    iv = rng.uniform(-25, 25, (N, 2))
+    isg = rng.uniform(0, 30, N)
+    cfg = DGC(R0=50.0).kernel_config()[0]
+    px = np.array([150.0, 250.0, 250.0, 150.0])
+    py = np.array([-300.0, -300.0, -200.0, -200.0])
+    return state, px, py, np.array([0, 4], dtype=np.int64), np.array([300.0]), ip, iv, isg, cfg
+
+
+def test_co_altitude_level_3d_decision_is_the_2d_one():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        N = int(rng.integers(1, 4))
+        state, px, py, po, prc, ip, iv, isg, cfg = _random_decision(rng, N)
+        cov = np.empty((0, 2, 2))
+        a = dgc_decide(state, px, py, po, prc, ip, iv, isg, cfg, 0, -1, cov)
+        b = dgc_decide_3d(state, px, py, po, prc, ip, iv, isg, cfg, 0, -1, cov, np.zeros((N, 3)),
+                          np.array([0.0, 0.0, 30.0, np.inf]))
+        assert a[:5] == b[:5]
+        np.testing.assert_array_equal(a[5], b[5])
+
+
+def test_intruder_far_above_blocks_nothing():
+    rng = np.random.default_rng(8)
+    state, px, py, po, prc, ip, iv, isg, cfg = _random_decision(rng, 1)
+    ip[:] = [[200.0, 0.0]]
+    iv[:] = [[-20.0, 0.0]]
+    isg[:] = 0.0
+    state[2] = 0.0
+    state[4:] = [900.0, 0.0]
+    b = dgc_decide_3d(state, px, py, po, prc, ip, iv, isg, cfg, 0, -1, np.empty((0, 2, 2)),
+                      np.array([[100.0, 0.0, 0.0]]), np.array([0.0, 0.0, 30.0, np.inf]))
+    assert b[1] == 0  # clear
+    a = dgc_decide(state, px, py, po, prc, ip, iv, isg, cfg, 0, -1, np.empty((0, 2, 2)))
+    assert a[1] == 1  # the 2-D law resolves
+
+
+def test_in_conflict_3d_against_sampling():
+    rng = np.random.default_rng(9)
+    for _ in range(300):
+        r = rng.uniform(-2000, 2000, 2)
+        v = rng.uniform(-60, 60, 2)
+        dz, dvz = rng.uniform(-150, 150), rng.uniform(-8, 8)
+        t = np.linspace(0, 120, 120001)
+        h = np.hypot(r[0] + v[0] * t, r[1] + v[1] * t)
+        zz = np.abs(dz + dvz * t)
+        ref = bool(((h < 200) & (zz < 40)).any())
+        margin = np.min(np.maximum(h - 200, zz - 40))
+        if abs(margin) < 0.2:
+            continue
+        assert in_conflict_3d(r, v, dz, dvz, 200.0, 40.0, 120.0) is ref
+
+
+def head_on(own_speed=20.0, intruder_speed=20.0, **own):
+    t_end = 1200.0 / intruder_speed
+    d = {"format": "uavdaa-scenario/1", "name": "h",
+         "parameters": {"R0": 50.0, "h0": 30.0, "time_limit": 1200.0 / own_speed + 5,
+                        "sensor": {"sigma": 0.0, "filter": "none"}},
+         "vehicles": [dict({"id": "own", "start": [0, 0], "goal": [1200, 0], "speed": own_speed, "altitude_m": 100.0},
+                           **own),
+                      {"id": "b", "guidance": "scripted", "trajectory": {
+                          "t": [0, t_end, t_end + 100], "xy": [[1200, 0], [0, 0], [-100 * intruder_speed, 0]],
+                          "z": [100.0, 100.0, 100.0]}}]}
+    return scenario_from_dict(d)
+
+
+def test_3d_law_resolves_vertically_when_every_heading_is_blocked():
+    # a slow ownship against a fast head-on intruder: its band is the whole circle (the 2-D law can only
+    # squeeze its margin); the 3-D law climbs away from it instead
+    r = simulate(head_on(own_speed=5.0, intruder_speed=30.0, vertical_speed={"climb": 8.0, "descent": 8.0}))
+    m = r.metrics()
+    assert not m["loss_of_separation"]
+    vert = [rec for rec in r.records if rec.dimension == "vertical"]
+    reasons = {rec.reason for rec in vert}
+    assert "every heading blocked" in reasons and reasons <= {"every heading blocked", "the goal altitude is below"}
+    assert all(rec.vertical_speed in (8.0, -8.0) for rec in vert)
+    assert m["closest_3d_vertical_m"] >= 30.0 - 1e-9 or m["closest_3d_horizontal_m"] >= 50.0
+    two = simulate(head_on(own_speed=5.0, intruder_speed=30.0).to_dict() | {"parameters": {
+        "R0": 50.0, "time_limit": 245.0, "sensor": {"sigma": 0.0, "filter": "none"}}})
+    assert two.metrics()["min_separation_vehicles_m"] < 50.0  # in 2-D it could not hold R0
+
+
+def test_3d_law_level_goal_resolves_horizontally_and_keeps_the_cylinder():
+    r = simulate(head_on())
+    m = r.metrics()
+    assert not m["loss_of_separation"] and m["detour_ratio"] > 1.0
+    assert {rec.dimension for rec in r.records} <= {None, "horizontal"}
+    assert m["max_altitude_deviation_m"] == 0.0
