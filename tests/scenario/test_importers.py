@@ -57,7 +57,8 @@ PARAMETER_KEYS = {
 }
 SENSOR_KEYS = {"sigma", "velocity_sigma", "filter", "tau"}
 OBSTACLE_KEYS = {"name", "vertices", "restriction", "lower_limit_m", "upper_limit_m", "vertical_reference", "source", "identifier", "applicability"}
-VEHICLE_KEYS = {"id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory"}
+VEHICLE_KEYS = {"id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory", "altitude_m",
+                "goal_altitude_m"}  # altitudes kept since issue 13
 
 
 def _is_xy(p) -> bool:
@@ -104,7 +105,7 @@ def check_scenario_format(d: dict) -> None:
         if v["guidance"] == "scripted":
             assert i > 0, "the ownship cannot be scripted"
             traj = v["trajectory"]
-            assert set(traj) <= {"t", "xy", "sigma_xy"}
+            assert set(traj) <= {"t", "xy", "sigma_xy", "z"}
             t = np.asarray(traj["t"])
             assert t.ndim == 1 and t.size >= 2 and np.all(np.diff(t) > 0) and t[0] >= 0
             assert len(traj["xy"]) == t.size and all(_is_xy(p) for p in traj["xy"])

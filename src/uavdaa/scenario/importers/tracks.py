@@ -18,8 +18,10 @@ Conversion rules (``tracks_to_scenario``):
   max(5 m, ownship speed x dt) so that a fast ownship cannot step over its goal;
 - sensor: ``sigma = 0``, ``velocity_sigma = 0``, filter ``"none"``: recorded positions are used as they
   are. Per-sample position sigmas from the file (DAIDALUS SUM columns) go to ``sigma_xy``;
-- the scenario is 2-D: altitudes are dropped. ``about`` reports each intruder's recorded closest
-  approach and the vertical separation there.
+- altitudes are kept: an intruder's trajectory has its recorded ``z``, the ownship its recorded first
+  altitude (``altitude_m``) and last (``goal_altitude_m``). They are used only when the scenario is 3-D
+  (``parameters.h0`` set, e.g. ``--set parameters.h0=137.16``); ``about`` reports each intruder's
+  recorded closest approach and the vertical separation there.
 """
 
 from __future__ import annotations
@@ -338,6 +340,10 @@ def tracks_to_scenario(
             "guidance": "dgc",
             "sees": "all",
         })
+        if own.alt is not None:
+            vehicles[-1]["altitude_m"] = round(float(own.alt[0]), _ROUND_XY)
+            if float(own.alt[-1]) != float(own.alt[0]):
+                vehicles[-1]["goal_altitude_m"] = round(float(own.alt[-1]), _ROUND_XY)
         about.append(
             f"Ownship {own_id!r} (the file's ownship) flies DGC straight from where its recording starts to where "
             f"it ends at its {speed_note}, {speed:.2f} m/s, instead of its recorded path."
@@ -399,6 +405,8 @@ def tracks_to_scenario(
         if tr.sigma_xy is not None:
             trajectory["sigma_xy"] = np.round(tr.sigma_xy, _ROUND_XY).tolist()
             sigma_sources.append(tr.id)
+        if tr.alt is not None and np.all(np.isfinite(tr.alt)):
+            trajectory["z"] = np.round(tr.alt, _ROUND_XY).tolist()
         vid = _unique_id(tr.id, used_ids)
         vehicles.append({"id": vid, "guidance": "scripted", "sees": "none", "trajectory": trajectory})
         if owners:
@@ -418,7 +426,8 @@ def tracks_to_scenario(
         about.append(f"Left out (a single sample, no trajectory): {', '.join(map(repr, dropped))}.")
     if cpa_notes:
         about.append("Recorded closest horizontal approach to the ownship's recording: " + "; ".join(cpa_notes) + ".")
-    about.append("The scenario is 2-D: recorded altitudes are not used.")
+    about.append("Recorded altitudes are kept (trajectory z, the ownship's altitude_m); they are used when the "
+                 "scenario is 3-D: set parameters.h0 (the vertical separation, m) to fly it in 3-D.")
 
     # ---- parameters
     time_limit = 10.0 * math.ceil(1.5 * max(duration, 1.0) / 10.0)
