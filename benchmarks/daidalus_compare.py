@@ -175,12 +175,13 @@ def compare_bands(arcs, bands):
     return int(ok.sum()), GRID.size
 
 
-def file_cases(path):
-    """Every recorded second of a DAIDALUS file as (own, intruders) states in local ENU metres."""
-    from uavdaa.scenario.importers.encounters import read_daidalus
+def file_cases(path, *, with_ids=False):
+    """Every recorded second of a DAIDALUS (or MIT LL) file as (own, intruders) states in local ENU metres;
+    with ``with_ids`` also the intruders' names per case."""
+    from uavdaa.scenario.importers.encounters import read_daidalus, read_mitll
     from uavdaa.scenario.importers.geodesy import LocalProjection
 
-    tracks = read_daidalus(path)
+    tracks = read_mitll(path) if Path(path).suffix == ".txt" else read_daidalus(path)
     if tracks[0].lonlat is not None:
         ll = np.concatenate([tr.lonlat for tr in tracks])
         proj = LocalProjection(float(ll[:, 0].mean()), float(ll[:, 1].mean()))
@@ -197,13 +198,53 @@ def file_cases(path):
         return (np.array([xy[k][i, 0], xy[k][i, 1], tr.alt[i]]),
                 np.array([tr.velocity[i, 0], tr.velocity[i, 1], vz]))
 
-    cases = []
+    cases, names = [], []
     for t in tracks[0].t:
         own = at(0, t)
-        intr = [s for s in (at(k, t) for k in range(1, len(tracks))) if s is not None]
-        if intr:
-            cases.append((own, intr))
-    return cases
+        got = [(tracks[k].id, at(k, t)) for k in range(1, len(tracks))]
+        got = [(n, s) for n, s in got if s is not None]
+        if got:
+            cases.append((own, [s for _, s in got]))
+            names.append([n for n, _ in got])
+    return (cases, names) if with_ids else cases
+
+
+def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0):
+    """Per intruder of the DAIDALUS and MIT LL files: did 2-D uavdaa manoeuvre, does 3-D uavdaa (h0 set),
+    does DAIDALUS alert (the same cylinder: the imported scenario's R0 by h0, the look-ahead)."""
+    from uavdaa.scenario.importers import import_file
+    from uavdaa.scenario.io import load_scenario
+    from uavdaa.sim.engine import simulate
+
+    rows = []
+    files = sorted((ROOT / "tests" / "data" / "daidalus").glob("*.daa")) + sorted(
+        (ROOT / "tests" / "data" / "mitll-encounters").glob("*.txt"))
+    for f in files:
+        d = import_file(f)
+        runs = {}
+        for dim, ov in (("2d", []), ("3d", [f"parameters.h0={h0!r}"])):
+            sc = load_scenario(d, overrides=ov)
+            r = simulate(sc)
+            acted = {}
+            for rec in r.records:
+                if rec.status != "clear" and rec.defining_object is not None:
+                    acted.setdefault(rec.defining_object, rec.time)
+            runs[dim] = (acted, r.metrics(), sc.parameters.R0)
+        R0 = runs["2d"][2]
+        conf = write_config(sources, R0, h0, lookahead, tmp / f"cyl-{R0:g}-{h0:g}-{lookahead:g}.conf")
+        cases, names = file_cases(f, with_ids=True)
+        alerts = run_daidalus(exe, conf, cases)
+        first_alert = {}
+        for (own, _), nm, (al, _) in zip(cases, names, alerts):
+            for n, a in zip(nm, al):
+                if a > 0:
+                    first_alert.setdefault(n, True)
+        for v in load_scenario(d).vehicles[1:]:
+            rows.append({"file": f.name, "intruder": v.id, "uavdaa_2d_manoeuvres": v.id in runs["2d"][0],
+                         "uavdaa_3d_manoeuvres": v.id in runs["3d"][0], "daidalus_alerts": v.id in first_alert,
+                         "los_2d": runs["2d"][1]["loss_of_separation"], "los_3d": runs["3d"][1]["loss_of_separation"],
+                         "closest_3d_vertical_m": runs["3d"][1]["closest_3d_vertical_m"]})
+    return rows
 
 
 def generated_encounters(n, rng, R0, h0):
@@ -314,6 +355,7 @@ def main(argv=None) -> int:
     out["daidalus_seconds_per_decision"] = daidalus_decision_time(exe, conf, cases[0])
     if a.fly:
         out["flown"] = fly_generated(encs, R0, h0, T, seed=a.seed)
+        out["encounters_per_intruder"] = encounter_table(exe, sources, tmp)
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

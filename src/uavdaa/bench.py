@@ -349,12 +349,61 @@ def group_decision(quick=False):
                        how="the same decision, dgc_decide called in a numba loop (the fleet stepper's cost)"))
     xworld, xlaw = _exact_world(own, world)
     c = xlaw.command(own, xworld)
-    t = _best(lambda: xlaw.command(own, xworld), 1000 if quick else 3000, rep)
+    t = _times(lambda: xlaw.command(own, xworld), 1000 if quick else 3000, rep).min()
     out.append(_result("decision.paper.exact", 1e6 * t, "us", target="<= 20 us", ok=bool(1e6 * t <= 20.0),
                        status=c.record.status, defining_object=c.record.defining_object,
                        how="the same decision with probability='exact': the general Pc of an anisotropic "
                            "covariance (50 m along the intruder's track, 15 m across)"))
+    out += _decision_3d(own, world, law, t_2d=out[0]["value"] * 1e-6, quick=quick)
     return out
+
+
+def _decision_3d(own, world, law, *, t_2d, quick=False):
+    """The same decision in 3-D (h0 = 30 m; the intruder 10 m above and climbing at 1 m/s: in vertical
+    conflict), its ratio to the 2-D one, and DAIDALUS's time per decision when its driver is built."""
+    import dataclasses
+
+    law3 = law.replace(h0=30.0, lookahead_time=60.0)
+    own3 = dataclasses.replace(own, altitude=100.0, vertical_speed=0.0, goal_altitude=100.0, climb_rate=2.5,
+                               descent_rate=2.5)
+    world3 = dataclasses.replace(world, intruder_altitudes=np.array([110.0]), intruder_vertical_speeds=np.array([1.0]),
+                                 intruder_sigma_z=np.array([5.0]))
+    c = law3.command(own3, world3)
+    t = _times(lambda: law3.command(own3, world3), 1000 if quick else 3000, 5 if quick else 9).min()
+    out = [_result("decision.paper.3d", 1e6 * t, "us", target="< 30 us", ok=bool(1e6 * t < 30.0),
+                   status=c.record.status, dimension=c.record.dimension, ratio_to_2d=t / t_2d,
+                   how="DGC.command in 3-D (h0 30 m, look-ahead 60 s): the paper's decision with the intruder "
+                       "10 m above climbing at 1 m/s (sigma_z 5 m), the 3 polygons")]
+    exe, conf = _daidalus_driver()
+    if exe is None:
+        out.append(_na("decision.daidalus", "DAIDALUS not built here (python benchmarks/daidalus_compare.py builds it "
+                                             "when its sources are present)"))
+        return out
+    import subprocess
+
+    p, v = own.position, own.speed * np.array([math.cos(own.heading), math.sin(own.heading)])
+    q, w = world.intruder_positions[0], world.intruder_velocities[0]
+    text = (f"time 20000\ncase 1\nown {p[0]!r} {p[1]!r} 100.0 {v[0]!r} {v[1]!r} 0.0\n"
+            f"intr {q[0]!r} {q[1]!r} 110.0 {w[0]!r} {w[1]!r} 1.0\n")
+    res = subprocess.run([str(exe), str(conf)], input=text, capture_output=True, text=True, check=True).stdout
+    td = float(res.split()[1])
+    out.append(_result("decision.daidalus", 1e6 * td, "us", ratio_to_uavdaa_3d=td / t,
+                       how=f"DAIDALUS v2 (C++, {exe.name}): set the states, alert level and horizontal direction bands "
+                           f"at 0.1 deg of the same encounter, one intruder, no zones ({conf.name})"))
+    return out
+
+
+def _daidalus_driver():
+    """(driver, configuration) built by benchmarks/daidalus_compare.py in the cache, or (None, None)."""
+    import os
+    from pathlib import Path
+
+    cache = Path(os.environ.get("UAVDAA_CACHE", Path.home() / ".cache" / "uavdaa")) / "daidalus"
+    exes = sorted(cache.glob("daa_cylinder-*"), key=lambda f: f.stat().st_mtime)
+    confs = sorted(cache.glob("cyl-*.conf"), key=lambda f: f.stat().st_mtime)
+    if not exes or not confs:
+        return None, None
+    return exes[-1], confs[-1]
 
 
 def _exact_world(own, world):

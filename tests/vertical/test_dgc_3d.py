@@ -176,3 +176,15 @@ def test_3d_law_level_goal_resolves_horizontally_and_keeps_the_cylinder():
     assert not m["loss_of_separation"] and m["detour_ratio"] > 1.0
     assert {rec.dimension for rec in r.records} <= {None, "horizontal"}
     assert m["max_altitude_deviation_m"] == 0.0
+
+
+def test_recognition_by_time():
+    from uavdaa.guidance.base import OwnState, Perception
+
+    own = OwnState(position=np.zeros(2), heading=0.0, speed=20.0, goal=np.array([5000.0, 0.0]))
+    world = Perception(intruder_positions=np.array([[2000.0, 10.0]]), intruder_velocities=np.array([[-20.0, 0.0]]),
+                       intruder_sigma=np.zeros(1), intruder_ids=("b",))
+    # 2000 m away, closest approach in 50 s: beyond the 250 m range
+    assert DGC(R0=50.0).command(own, world).record.status == "clear"
+    assert DGC(R0=50.0, lookahead_time=60.0).command(own, world).record.status == "resolving"
+    assert DGC(R0=50.0, lookahead_time=40.0).command(own, world).record.status == "clear"

@@ -459,7 +459,8 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
-                  int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert):
+                  int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
+                  rec_time=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -468,7 +469,9 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     bands and each intruder's window of vertical conflict (start, end; s). ``int_cov`` (N, 2, 2) is
     read when ``exact`` (an array with fewer rows: the sigmas alone). ``int_vert`` (N, 3) holds each
     intruder's [altitude, vertical speed, sigma_z] and ``own_vert`` [altitude, vertical speed, h0,
-    look-ahead] in 3-D; an ``int_vert`` with fewer rows is the paper's 2-D case.
+    look-ahead] in 3-D; an ``int_vert`` with fewer rows is the paper's 2-D case. ``rec_time`` (s),
+    when positive, also recognises an intruder beyond ``int_rc`` whose closest horizontal approach
+    is at most that far ahead (recognition by time, as DAIDALUS's look-ahead).
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
@@ -499,7 +502,14 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         ry = int_pos[i, 1] - py
         R = math.hypot(rx, ry)
         if not (R < int_rc):
-            continue
+            if not (rec_time > 0.0):
+                continue
+            qx = int_vel[i, 0] - V * math.cos(phi)
+            qy = int_vel[i, 1] - V * math.sin(phi)
+            q2 = qx * qx + qy * qy
+            rq = rx * qx + ry * qy
+            if not (q2 > 0.0 and rq < 0.0 and -rq / q2 <= rec_time):
+                continue
         o_rec[i] = True
         s = int_s[i]
         if not (s >= 0.0 and s < np.inf):
@@ -618,8 +628,9 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE) = range(12)
-CFG_SIZE = 12
+ CFG_SQUEEZE, CFG_LOOKAHEAD) = range(13)
+CFG_SIZE = 13
+# CFG_LOOKAHEAD: 0 recognition by range alone; > 0 also by time to the closest approach (s)
 # CFG_PROB: 0 the paper's eq. (3) with sqrt(sigma_x sigma_y), 1 the exact Pc of the full covariance.
 # CFG_SQUEEZE: 0 escape from the nearest object when every heading is blocked, 1 keep the zones and
 # give up intruder margin first (docs/algorithm.md, "When every heading is blocked").
@@ -729,7 +740,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     N = int_pos.shape[0]
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
-                           int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert)
+                           int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
+                           cfg[CFG_LOOKAHEAD])
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way

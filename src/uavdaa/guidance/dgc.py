@@ -12,6 +12,7 @@ from uavdaa.guidance._kernel import (
     CFG_DT,
     CFG_HYST,
     CFG_K,
+    CFG_LOOKAHEAD,
     CFG_MARGIN,
     CFG_PROB,
     CFG_R0,
@@ -224,7 +225,9 @@ class DGC(LawBase):
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
     lookahead_time : float or None
-        Look-ahead (s) of the 3-D bands: a conflict later than this blocks nothing; None: unbounded.
+        Recognition by time: an intruder beyond ``recognition_range_intruder`` is recognised when its
+        closest horizontal approach is at most this far ahead (s), as DAIDALUS's look-ahead; in 3-D
+        also the look-ahead of the bands (a conflict later than this blocks nothing). None: range alone.
     vertical : bool
         In 3-D, resolve with a vertical-speed command (bounded by the vehicle's limits) when every
         heading is blocked or the goal altitude is above or below; False: horizontal only.
@@ -282,6 +285,7 @@ class DGC(LawBase):
         cfg[CFG_REACH] = 1.0 if p["reachability"] else 0.0
         cfg[CFG_PROB] = 1.0 if p["probability"] == "exact" else 0.0
         cfg[CFG_SQUEEZE] = 1.0 if p["squeeze"] == "keep-zones" else 0.0
+        cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
         self._cache("_cfg", cfg)
         _warm_up()
 

@@ -492,6 +492,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     sc = scenario
     if sc.parameters.h0 is not None:
         return "a 3-D scenario (parameters.h0 is set; the step loop flies altitudes)"
+    if sc.parameters.lookahead_time is not None:
+        return "parameters.lookahead_time (recognition by time; the step loop has it)"
     kind = filter or sc.parameters.sensor.filter
     if kind not in FLEET_FILTERS:
         return f"filter {kind!r} (the fleet stepper has {', '.join(map(repr, FLEET_FILTERS))})"
