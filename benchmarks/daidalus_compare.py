@@ -11,8 +11,9 @@ collision-avoidance bands off, 0.1 deg direction step):
 - conflict detection: which intruders are in conflict (DAIDALUS: alert level > 0; uavdaa:
   `uavdaa.guidance.blocked.in_conflict_3d`) at every step of every encounter;
 - blocked headings: uavdaa's `blocked_headings_3d` against DAIDALUS's horizontal direction bands on the
-  0.1 deg grid, where both are defined (no RECOVERY band), a grid heading within 0.1 deg of a band
-  edge of either counted as agreeing (DAIDALUS's bands are resolved to its 0.1 deg step).
+  0.1 deg grid, where both are defined (no RECOVERY band, the ownship not inside the cylinder already),
+  a grid heading within 0.1 deg of a band edge of either counted as agreeing (DAIDALUS's bands are
+  resolved to its 0.1 deg step).
 
 Encounters: the DAIDALUS files in tests/data/daidalus (every recorded second) and N generated 3-D
 encounters (random geometry, vertical offsets at the closest approach from 0 to 3 h0, climbing and
@@ -103,7 +104,7 @@ def write_config(sources: Path, R0: float, h0: float, lookahead: float, path: Pa
 
 # ---------------------------------------------------------------- encounters as states
 def state_line(tag, p, v):
-    return f"{tag} {p[0]!r} {p[1]!r} {p[2]!r} {v[0]!r} {v[1]!r} {v[2]!r}"
+    return tag + "".join(f" {float(x)!r}" for x in (p[0], p[1], p[2], v[0], v[1], v[2]))
 
 
 def run_daidalus(exe: Path, conf: Path, cases) -> list:
@@ -280,11 +281,17 @@ def step_cases(enc, times):
 def compare(exe, sources, cases, R0, h0, T, tmp):
     conf = write_config(sources, R0, h0, T, tmp / f"cyl-{R0:g}-{h0:g}-{T:g}.conf")
     theirs = run_daidalus(exe, conf, cases)
-    c_agree = c_total = b_ok = b_total = b_cases = b_exact = 0
+    c_agree = c_total = b_ok = b_total = b_cases = b_exact = violated = 0
     for case, (alerts, bands) in zip(cases, theirs):
         flags, arcs = ours(case, R0, h0, T)
         c_total += len(flags)
         c_agree += sum(int(f == (a > 0)) for f, a in zip(flags, alerts))
+        (p, _), intr = case
+        if any(np.hypot(*(q[:2] - p[:2])) < R0 and abs(q[2] - p[2]) < h0 for q, _ in intr):
+            # inside the cylinder now: without recovery bands DAIDALUS blocks every direction, the 2-D law's
+            # rule blocks the closing ones (the way out); not both defined
+            violated += 1
+            continue
         cb = compare_bands(arcs, bands)
         if cb is not None:
             b_ok += cb[0]
@@ -292,7 +299,7 @@ def compare(exe, sources, cases, R0, h0, T, tmp):
             b_cases += 1
             b_exact += int(cb[0] == cb[1])
     return {"steps": len(cases), "conflict_decisions": c_total, "conflict_agree": c_agree,
-            "band_cases": b_cases, "band_cases_equal": b_exact, "band_headings": b_total, "band_headings_agree": b_ok,
+            "band_cases": b_cases, "band_cases_equal": b_exact, "band_cases_in_violation": violated, "band_headings": b_total, "band_headings_agree": b_ok,
             "conf": conf}
 
 
@@ -338,6 +345,7 @@ def main(argv=None) -> int:
         return 3
     exe = build(sources)
     tmp = cache_dir()
+    write_config(sources, 50.0, 30.0, 60.0, tmp / "cyl-bench.conf")  # `uavdaa bench`'s decision.daidalus
     out = {"daidalus": str(sources), "files": {}}
     R0f, h0f, Tf = 4000 * FT, 450 * FT, 180.0  # DO-365's cylinder on manned traffic
     for f in sorted((ROOT / "tests" / "data" / "daidalus").glob("*.daa")):

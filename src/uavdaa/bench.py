@@ -383,8 +383,8 @@ def _decision_3d(own, world, law, *, t_2d, quick=False):
 
     p, v = own.position, own.speed * np.array([math.cos(own.heading), math.sin(own.heading)])
     q, w = world.intruder_positions[0], world.intruder_velocities[0]
-    text = (f"time 20000\ncase 1\nown {p[0]!r} {p[1]!r} 100.0 {v[0]!r} {v[1]!r} 0.0\n"
-            f"intr {q[0]!r} {q[1]!r} 110.0 {w[0]!r} {w[1]!r} 1.0\n")
+    f = lambda *xs: " ".join(repr(float(x)) for x in xs)  # noqa: E731
+    text = f"time 20000\ncase 1\nown {f(p[0], p[1], 100.0, v[0], v[1], 0.0)}\nintr {f(q[0], q[1], 110.0, w[0], w[1], 1.0)}\n"
     res = subprocess.run([str(exe), str(conf)], input=text, capture_output=True, text=True, check=True).stdout
     td = float(res.split()[1])
     out.append(_result("decision.daidalus", 1e6 * td, "us", ratio_to_uavdaa_3d=td / t,
@@ -400,10 +400,10 @@ def _daidalus_driver():
 
     cache = Path(os.environ.get("UAVDAA_CACHE", Path.home() / ".cache" / "uavdaa")) / "daidalus"
     exes = sorted(cache.glob("daa_cylinder-*"), key=lambda f: f.stat().st_mtime)
-    confs = sorted(cache.glob("cyl-*.conf"), key=lambda f: f.stat().st_mtime)
-    if not exes or not confs:
+    conf = cache / "cyl-bench.conf"  # the cylinder 50 m x 30 m, look-ahead 60 s
+    if not exes or not conf.is_file():
         return None, None
-    return exes[-1], confs[-1]
+    return exes[-1], conf
 
 
 def _exact_world(own, world):

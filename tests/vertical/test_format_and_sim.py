@@ -159,3 +159,19 @@ def test_without_h0_the_altitudes_change_nothing():
     np.testing.assert_array_equal(r.positions, r2.positions)
     drop = ("compute_time_s", "fleet_compute_time_s")
     assert {k: v for k, v in r.metrics().items() if k not in drop} == {k: v for k, v in r2.metrics().items() if k not in drop}
+
+
+def test_imported_encounter_keeps_altitude_and_flies_3d():
+    from pathlib import Path
+
+    from uavdaa.cli.import_ import closest_approach_lines
+    from uavdaa.scenario.importers import import_file
+
+    d = import_file(Path(__file__).resolve().parents[1] / "data" / "daidalus" / "H1_SUM.daa")
+    assert "altitude_m" in d["vehicles"][0] and "z" in d["vehicles"][1]["trajectory"]
+    assert scenario_from_dict(d).parameters.h0 is None  # 2-D until h0 is set
+    d["parameters"]["h0"] = 137.16
+    sc = scenario_from_dict(d)
+    assert sc.parameters.is_3d and sc.vehicles[1].trajectory.z is not None
+    lines = closest_approach_lines(sc.about)
+    assert len(lines) == len(sc.vehicles) - 1 and all("vertical separation" in s for s in lines)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 
 
@@ -64,6 +65,21 @@ def main(args):
         check_writable(args.out)
         atomic_write_text(args.out, text)
         print(f"{args.out}: scenario '{sc.name}' with {len(sc.obstacles)} obstacles and {len(sc.vehicles)} vehicles")
+        for line in closest_approach_lines(sc.about):
+            print(f"  {line}")
     else:
         print(text, end="")
     return 0
+
+
+CPA_NOTE = re.compile(r"('[^']*' \d+ m at t = [-\d.]+ s(?: \(vertical separation [^)]*\))?)")
+
+
+def closest_approach_lines(about: str) -> list:
+    """Per intruder, the recorded closest horizontal approach and the vertical separation there, as the
+    importer states them in the scenario's ``about`` (empty when it states none)."""
+    lead = "Recorded closest horizontal approach to the ownship's recording: "
+    i = about.find(lead)
+    if i < 0:
+        return []
+    return [f"closest approach {m}" for m in CPA_NOTE.findall(about[i + len(lead):].split(". ")[0] + ".")]

@@ -4,6 +4,8 @@ Algorithm 1 of Lee, Shin and Tsourdos, with eqs. (3)-(14) as ``docs/algorithm.md
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from uavdaa.geometry.arcs import arcs_from_lengths as _to_public
@@ -287,6 +289,9 @@ class DGC(LawBase):
         cfg[CFG_SQUEEZE] = 1.0 if p["squeeze"] == "keep-zones" else 0.0
         cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
         self._cache("_cfg", cfg)
+        plain = cfg.copy()
+        plain[CFG_SQUEEZE] = 0.0
+        self._cache("_plain_cfg", plain)
         _warm_up()
 
     def kernel_config(self):
@@ -352,18 +357,18 @@ class DGC(LawBase):
         """One 3-D decision: the kernel at the nominal vertical speed, then, when that leaves the
         waypoint bearing blocked and every heading is blocked or the goal altitude is above or below,
         at the vertical-speed limits (the first that frees the waypoint bearing is flown)."""
-        from uavdaa.kinematics import altitude_capture_rate
-
         poly = world.polygons
         z = float(own.altitude)
         goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
         climb, descent = float(own.climb_rate), float(own.descent_rate)
-        w_nom = float(altitude_capture_rate(z, goal_z, self.K, climb, descent, self.dt))
-        sz = world.intruder_sigma_z if world.intruder_sigma_z is not None else np.zeros(n)
-        vs = world.intruder_vertical_speeds if world.intruder_vertical_speeds is not None else np.zeros(n)
-        int_vert = np.ascontiguousarray(np.column_stack([np.asarray(world.intruder_altitudes, float).reshape(n),
-                                                         np.asarray(vs, float).reshape(n),
-                                                         np.asarray(sz, float).reshape(n)]).reshape(n, 3))
+        e = goal_z - z  # `uavdaa.kinematics.altitude_capture_rate`, on scalars
+        w_nom = max(-descent, min(climb, math.copysign(min(self.K * abs(e), abs(e) / self.dt), e))) if e else 0.0
+        int_vert = np.zeros((n, 3))
+        int_vert[:, 0] = world.intruder_altitudes
+        if world.intruder_vertical_speeds is not None:
+            int_vert[:, 1] = world.intruder_vertical_speeds
+        if world.intruder_sigma_z is not None:
+            int_vert[:, 2] = world.intruder_sigma_z
         T = float(self.lookahead_time) if self.lookahead_time is not None else np.inf
         cov = self._covariance(world, n)
 
@@ -372,15 +377,19 @@ class DGC(LawBase):
                                  world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg,
                                  prev, prev_owner, cov, int_vert, np.array((z, w, float(self.h0), T)))
 
-        res = decide(w_nom)
         plain = self._cfg
-        all_blocked = res[1] in (ESCAPE, INSIDE)
         if self._cfg[CFG_SQUEEZE] > 0.5 and n and self.vertical:
             # the squeeze rule frees a heading by giving up intruder margin when every heading is
-            # blocked: the law without it tells whether every heading was blocked
-            plain = self._cfg.copy()
-            plain[CFG_SQUEEZE] = 0.0
-            all_blocked = decide(w_nom, plain)[1] in (ESCAPE, INSIDE)
+            # blocked: the law without it tells whether every heading was blocked, and is the same
+            # decision when not (the rule acts only then)
+            plain = self._plain_cfg
+            res = decide(w_nom, plain)
+            all_blocked = res[1] in (ESCAPE, INSIDE)
+            if all_blocked:
+                res = decide(w_nom)
+        else:
+            res = decide(w_nom)
+            all_blocked = res[1] in (ESCAPE, INSIDE)
         w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
         if (res[1] != CLEAR or all_blocked) and self.vertical:
             off = goal_z - z
