@@ -175,3 +175,10 @@ def test_imported_encounter_keeps_altitude_and_flies_3d():
     assert sc.parameters.is_3d and sc.vehicles[1].trajectory.z is not None
     lines = closest_approach_lines(sc.about)
     assert len(lines) == len(sc.vehicles) - 1 and all("vertical separation" in s for s in lines)
+
+
+def test_the_2d_loop_refuses_a_3d_scenario_by_name():
+    from uavdaa.sim.engine import Simulation
+
+    with pytest.raises(ValueError, match="is 3-D"):
+        Simulation(scenario_from_dict(base(h0=30.0)))

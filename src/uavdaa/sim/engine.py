@@ -39,6 +39,9 @@ class Simulation:
     def __init__(self, scenario, *, method=None, laws=None, seed=0, rng=None, filter=None, law_overrides=None,
                  fleet_law_overrides=None, record_decisions=True):
         sc = as_scenario(scenario)
+        if sc.parameters.h0 is not None and type(self) is Simulation:
+            raise ValueError(f"scenario '{sc.name}' is 3-D (parameters.h0 is set): fly it with "
+                             "uavdaa.sim.vertical.Simulation3D (simulate() picks it)")
         self.scenario = sc
         self.seed = seed
         self.rng = rng if rng is not None else np.random.default_rng(seed)
