@@ -4,6 +4,8 @@ Algorithm 1 of Lee, Shin and Tsourdos, with eqs. (3)-(14) as ``docs/algorithm.md
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from uavdaa.geometry.arcs import arcs_from_lengths as _to_public
@@ -12,6 +14,7 @@ from uavdaa.guidance._kernel import (
     CFG_DT,
     CFG_HYST,
     CFG_K,
+    CFG_LOOKAHEAD,
     CFG_MARGIN,
     CFG_PROB,
     CFG_R0,
@@ -26,6 +29,7 @@ from uavdaa.guidance._kernel import (
     INSIDE,
     RESOLVING,
     dgc_decide,
+    dgc_decide_3d,
     packed_recognised,
     unpack,
 )
@@ -62,6 +66,10 @@ def _warm_up():
     dgc_decide(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
                np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
                np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV)
+    dgc_decide_3d(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
+                  np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
+                  np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV, np.array([[10.0, 1.0, 0.0]]),
+                  np.array([0.0, 0.0, 30.0, 60.0]))
     _WARM[0] = True
 
 
@@ -83,13 +91,19 @@ class DGCRecord(DecisionRecord):
     the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
     """
 
-    __slots__ = ("_theorem_bits", "intruder_ids", "_packed")
+    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason")
 
-    def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids):
+    def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids,
+                 dimension=None, vertical_speed=None, reason=None):
         DecisionRecord.__init__(self, time, heading_rate, status, side, defining_object)
         self._theorem_bits = theorem_bits
         self.intruder_ids = intruder_ids
         self._packed = packed
+        # 3-D only (None in 2-D): which dimension resolved ('horizontal', 'vertical' or None when
+        # clear), the vertical speed commanded (m/s) and why the vertical was used
+        self.dimension = dimension
+        self.vertical_speed = vertical_speed
+        self.reason = reason
 
     theta_way = property(lambda self: float(self._packed[0]), doc="Bearing of the waypoint (rad).")
     edge_right = property(lambda self: float(self._packed[1]), doc="Right (clockwise) edge of the component (rad).")
@@ -150,13 +164,16 @@ class DGCRecord(DecisionRecord):
 
     def extra(self) -> dict:
         f = _json_float
-        return {
+        d = {
             "theta_way": f(self.theta_way), "edge": self.edge, "target": f(self.target), "psi_d": f(self.psi_d),
             "R_d": f(self.R_d), "V_d": f(self.V_d), "theorems": list(self.theorems),
             "arcs": [list(a) for a in self.arcs],
             "probability": [f(x) for x in self.probability], "protected_radius": [f(x) for x in self.protected_radius],
             "intruder_ids": list(self.intruder_ids),
         }
+        if self.vertical_speed is not None:  # a 3-D decision
+            d.update(dimension=self.dimension, vertical_speed=f(self.vertical_speed), reason=self.reason)
+        return d
 
     def __repr__(self):
         return (f"DGCRecord(t={self.time:.1f}, status={self.status!r}, side={self.side!r}, "
@@ -213,6 +230,16 @@ class DGC(LawBase):
         the band will have when the turn is under way (docs/dynamics.md). The record's R_d, V_d and
         Theorem 3 are those of the placed intruders. 0 (the default) is the paper's law; the fleet
         stepper flies only 0.
+    h0 : float or None
+        Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
+        the paper's 2-D law. Used when the own state and the perception carry altitudes.
+    lookahead_time : float or None
+        Recognition by time: an intruder beyond ``recognition_range_intruder`` is recognised when its
+        closest horizontal approach is at most this far ahead (s), as DAIDALUS's look-ahead; in 3-D
+        also the look-ahead of the bands (a conflict later than this blocks nothing). None: range alone.
+    vertical : bool
+        In 3-D, resolve with a vertical-speed command (bounded by the vehicle's limits) when every
+        heading is blocked or the goal altitude is above or below; False: horizontal only.
 
     Examples
     --------
@@ -236,6 +263,9 @@ class DGC(LawBase):
     probability: str = "paper"
     squeeze: str = "keep-zones"
     lead_time: float = 0.0
+    h0: float | None = None
+    lookahead_time: float | None = None
+    vertical: bool = True
 
     def validate(self):
         super().validate()
@@ -246,6 +276,9 @@ class DGC(LawBase):
         lt = p["lead_time"]
         if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
             raise ValueError(f"lead_time: must be a non-negative number of seconds, got {lt!r}")
+        for key in ("h0", "lookahead_time"):
+            if p[key] is not None:
+                require_positive(p, (key,))
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -265,7 +298,11 @@ class DGC(LawBase):
         cfg[CFG_REACH] = 1.0 if p["reachability"] else 0.0
         cfg[CFG_PROB] = 1.0 if p["probability"] == "exact" else 0.0
         cfg[CFG_SQUEEZE] = 1.0 if p["squeeze"] == "keep-zones" else 0.0
+        cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
         self._cache("_cfg", cfg)
+        plain = cfg.copy()
+        plain[CFG_SQUEEZE] = 0.0
+        self._cache("_plain_cfg", plain)
         _warm_up()
 
     def kernel_config(self):
@@ -302,11 +339,16 @@ class DGC(LawBase):
         if self.lead_time > 0.0 and n:
             v_own = own.speed * np.array((np.cos(own.heading), np.sin(own.heading)))
             int_pos = int_pos + (world.intruder_velocities - v_own) * self.lead_time
-        u, status, side, owner, th, packed = dgc_decide(
-            state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-            int_pos, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
-            self._covariance(world, n),
-        )
+        three_d = self.h0 is not None and own.altitude is not None and world.intruder_altitudes is not None
+        if three_d:
+            (u, status, side, owner, th, packed), w_cmd, dimension, reason = self._command_3d(
+                own, world, state, prev, prev_owner, n)
+        else:
+            u, status, side, owner, th, packed = dgc_decide(
+                state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+                int_pos, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
+                self._covariance(world, n),
+            )
         key = None
         if owner < 0:
             defining = None
@@ -316,6 +358,76 @@ class DGC(LawBase):
         else:
             defining = poly.names[owner - n]
             key = ("polygon", owner - n)
+        if three_d:
+            name = "vertical" if dimension == "vertical" else STATUS_NAMES[status]
+            record = DGCRecord(own.time, u, name, SIDE_NAMES[side], packed, defining, th, world.intruder_ids,
+                               dimension=dimension, vertical_speed=w_cmd, reason=reason)
+            return Command(u, record, (side, key) if status == RESOLVING else None, vertical_speed=w_cmd)
         record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
                            world.intruder_ids)
         return Command(u, record, (side, key) if status == RESOLVING else None)
+
+    # ------------------------------------------------------------------ the 3-D extension
+    def _command_3d(self, own, world, state, prev, prev_owner, n):
+        """One 3-D decision: the kernel at the nominal vertical speed, then, when that leaves the
+        waypoint bearing blocked and every heading is blocked or the goal altitude is above or below,
+        at the vertical-speed limits (the first that frees the waypoint bearing is flown)."""
+        poly = world.polygons
+        z = float(own.altitude)
+        goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
+        climb, descent = float(own.climb_rate), float(own.descent_rate)
+        e = goal_z - z  # `uavdaa.kinematics.altitude_capture_rate`, on scalars
+        w_nom = max(-descent, min(climb, math.copysign(min(self.K * abs(e), abs(e) / self.dt), e))) if e else 0.0
+        int_vert = np.zeros((n, 3))
+        int_vert[:, 0] = world.intruder_altitudes
+        if world.intruder_vertical_speeds is not None:
+            int_vert[:, 1] = world.intruder_vertical_speeds
+        if world.intruder_sigma_z is not None:
+            int_vert[:, 2] = world.intruder_sigma_z
+        T = float(self.lookahead_time) if self.lookahead_time is not None else np.inf
+        cov = self._covariance(world, n)
+
+        def decide(w, cfg=self._cfg):
+            return dgc_decide_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range,
+                                 world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg,
+                                 prev, prev_owner, cov, int_vert, np.array((z, w, float(self.h0), T)))
+
+        plain = self._cfg
+        if self._cfg[CFG_SQUEEZE] > 0.5 and n and self.vertical:
+            # the squeeze rule frees a heading by giving up intruder margin when every heading is
+            # blocked: the law without it tells whether every heading was blocked, and is the same
+            # decision when not (the rule acts only then)
+            plain = self._plain_cfg
+            res = decide(w_nom, plain)
+            all_blocked = res[1] in (ESCAPE, INSIDE)
+            if all_blocked:
+                res = decide(w_nom)
+        else:
+            res = decide(w_nom)
+            all_blocked = res[1] in (ESCAPE, INSIDE)
+        w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
+        if (res[1] != CLEAR or all_blocked) and self.vertical:
+            off = goal_z - z
+            if all_blocked or abs(off) > 1e-6:
+                owner = res[3]
+                if not 0 <= owner < n and n:  # no defining intruder (clear after the squeeze): the nearest
+                    owner = int(np.argmin(np.hypot(*(world.intruder_positions - own.position).T)))
+                if 0 <= owner < n:
+                    up_first = z >= int_vert[owner, 0]  # away from the defining intruder
+                else:
+                    up_first = off >= 0
+                cands = [climb, -descent] if up_first else [-descent, climb]
+                if not all_blocked:  # the goal is above or below: only towards it, faster than nominal
+                    cands = [climb if off > 0 else -descent]
+                for w in cands:
+                    if w == 0.0 or w == w_nom:
+                        continue
+                    r2 = decide(w, plain)  # clear without giving up margin
+                    if r2[1] == CLEAR:
+                        res, w_cmd, dimension = r2, w, "vertical"
+                        reason = ("every heading blocked" if all_blocked else
+                                  f"the goal altitude is {'above' if off > 0 else 'below'}")
+                        break
+                if dimension != "vertical":
+                    reason = "no vertical speed within the limits frees the waypoint bearing"
+        return res, w_cmd, dimension, reason
