@@ -69,7 +69,9 @@ class Perception:
     the isotropic standard deviation sqrt(sigma_x sigma_y) (m) of each relative position estimate
     (eq. 3); ``intruder_cov`` the full (N, 2, 2) covariance where known; ``intruder_ids`` names.
     ``intruder_future`` is an optional callable t -> (N, 2) true positions, for planners that the
-    paper allows to know the intruders' trajectories (PSO).
+    paper allows to know the intruders' trajectories (PSO). ``intents`` is the intent the
+    intruders broadcast (a `uavdaa.guidance.intent.IntentView`, aligned with ``intruder_ids``) when
+    the vehicle is cooperative, else None; laws that do not read it fly as without it.
     """
 
     polygons: PolygonSet = EMPTY_POLYGONS
@@ -79,6 +81,7 @@ class Perception:
     intruder_cov: np.ndarray | None = None
     intruder_ids: tuple = ()
     intruder_future: Any = None
+    intents: Any = None
 
 
 class Command:

@@ -274,12 +274,16 @@ class DGC(LawBase):
 
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
         """Heading rate (rad/s) for the own ship, with its `DGCRecord`; memory is the committed side."""
+        return self._decide(own, world, memory, self._cfg, self.commit)
+
+    def _decide(self, own, world, memory, cfg, commit) -> Command:
+        """`command` with the kernel configuration ``cfg`` and the commit flag given (for subclasses)."""
         poly = world.polygons
         state = np.array((own.position[0], own.position[1], own.heading, own.speed, own.goal[0], own.goal[1]),
                          dtype=np.float64)
         n = world.intruder_positions.shape[0]
         prev, prev_owner = 0, -1
-        if memory is not None and self.commit:
+        if memory is not None and commit:
             # the memory names the defining object by a stable key: ('polygon', j) or ('intruder', id)
             prev, key = memory
             if key is not None:
@@ -289,7 +293,7 @@ class DGC(LawBase):
                     prev_owner = world.intruder_ids.index(key[1])
         u, status, side, owner, th, packed = dgc_decide(
             state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, self._cfg, prev, prev_owner,
+            world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg, prev, prev_owner,
             self._covariance(world, n),
         )
         key = None

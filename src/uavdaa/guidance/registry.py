@@ -22,6 +22,7 @@ ENTRY_POINT_GROUP = "uavdaa.guidance"
 # name -> (module, class); modules are imported on first use
 BUILTIN_LAWS = {
     "dgc": ("uavdaa.guidance.dgc", "DGC"),
+    "dgc-coop": ("uavdaa.guidance.dgc_coop", "DGCCoop"),
     "straight": ("uavdaa.guidance.straight", "Straight"),
     "apf": ("uavdaa.guidance.apf", "APF"),
     "pso": ("uavdaa.guidance.pso", "PSO"),

@@ -44,6 +44,19 @@ class SensorParams:
         return max(0.01, 0.002 * self.sigma) / dt
 
 
+@dataclass(frozen=True)
+class IntentParams:
+    """How cooperative vehicles share intent (``parameters.intent``; docs/scenario-format.md).
+
+    ``rate_hz`` broadcasts per second, ``latency_s`` delay from broadcast to reception (s),
+    ``loss`` the probability that one receiver misses one broadcast (independent draws).
+    """
+
+    rate_hz: float = 1.0
+    latency_s: float = 0.0
+    loss: float = 0.0
+
+
 def default_nmac_radius(R0: float, separation: str | None) -> float:
     """The NMAC radius when none is given: 500 ft under the manned-aircraft presets, else R0 / 2 (m)."""
     return 500 * FT if separation in ("well_clear", "nmac") else 0.5 * R0
@@ -75,6 +88,7 @@ class Parameters:
     side_rule: str = "waypoint"
     altitude: float | None = None
     sensor: SensorParams = field(default_factory=SensorParams)
+    intent: IntentParams = field(default_factory=IntentParams)
 
     def __post_init__(self):
         if self.nmac_radius is None:
@@ -113,6 +127,8 @@ class Vehicle:
     sees: str = "all"
     heading: float | None = None
     trajectory: Trajectory | None = None
+    cooperative: bool = False  # broadcasts its intent (parameters.intent) and reads the others'
+    departure: float = 0.0  # s: enters the airspace at this time (0: at the start)
 
 
 @dataclass(frozen=True)
@@ -242,10 +258,19 @@ def _sensor(d, path):
     )
 
 
+def _intent(d, path):
+    _check_keys(d, path, ("rate_hz", "latency_s", "loss"))
+    return IntentParams(
+        rate_hz=_number(d.get("rate_hz", 1.0), f"{path}.rate_hz", positive=True, maximum=1e3, minimum_positive=1e-6),
+        latency_s=_number(d.get("latency_s", 0.0), f"{path}.latency_s", nonneg=True, maximum=1e4),
+        loss=_probability(d.get("loss", 0.0), f"{path}.loss"),
+    )
+
+
 def _parameters(d, path="parameters"):
     allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
                "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
-               "side_rule", "altitude", "sensor")
+               "side_rule", "altitude", "sensor", "intent")
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
@@ -264,6 +289,7 @@ def _parameters(d, path="parameters"):
         side_rule=_string(d.get("side_rule", "waypoint"), f"{path}.side_rule", ("waypoint", "heading")),
         altitude=_number(d.get("altitude"), f"{path}.altitude", allow_none=True),
         sensor=_sensor(d.get("sensor", {}), f"{path}.sensor"),
+        intent=_intent(d.get("intent", {}), f"{path}.intent"),
     )
     if p.dt > p.time_limit:
         _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
@@ -335,7 +361,8 @@ def _trajectory(d, path):
 
 
 def _vehicle(d, path):
-    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory")
+    allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory", "cooperative",
+               "departure")
     _check_keys(d, path, allowed, required=("id",))
     vid = _string(d["id"], f"{path}.id")
     guidance = _string(d.get("guidance", "dgc"), f"{path}.guidance")
@@ -361,10 +388,19 @@ def _vehicle(d, path):
         goal = _point(d["goal"], f"{path}.goal")
         speed = _number(d["speed"], f"{path}.speed", positive=True, maximum=1e4, minimum_positive=1e-3)
     hd = _number(d.get("heading_deg"), f"{path}.heading_deg", allow_none=True)
+    coop = d.get("cooperative", False)
+    if not isinstance(coop, bool):
+        _fail(f"{path}.cooperative", f"expected true or false, got {coop!r}")
+    departure = _number(d.get("departure", 0.0), f"{path}.departure", nonneg=True, maximum=1e7)
+    if departure > 0 and traj is not None:
+        _fail(f"{path}.departure", "a scripted vehicle enters at its trajectory's first time, not at a departure")
+    if coop and traj is not None:
+        _fail(f"{path}.cooperative", "a scripted vehicle flies a recorded track and shares no intent")
     return Vehicle(
         id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
         sees=_string(d.get("sees", "all"), f"{path}.sees", SEES),
-        heading=math.radians(hd) if hd is not None else None, trajectory=traj,
+        heading=math.radians(hd) if hd is not None else None, trajectory=traj, cooperative=coop,
+        departure=departure,
     )
 
 
@@ -424,6 +460,8 @@ def _scenario_from_dict(d):
         ids.add(v.id)
     if vehicles[0].guidance == "scripted":
         _fail("vehicles[0].guidance", "the ownship cannot be scripted")
+    if vehicles[0].departure > 0:
+        _fail("vehicles[0].departure", "the ownship is in the air at the start (its metrics are timed from 0)")
     # starts and goals inside obstacles
     for i, v in enumerate(vehicles):
         for key, pt in (("start", v.start), ("goal", v.goal)):
@@ -456,6 +494,8 @@ def scenario_to_dict(s: Scenario) -> dict:
                   recognition_range_obstacle_factor=p.recognition_range_obstacle_factor,
                   capture_radius=p.capture_radius, time_limit=p.time_limit, turn_rate_limit=p.turn_rate_limit,
                   side_rule=p.side_rule, altitude=p.altitude, sensor=sensor)
+    if p.intent != IntentParams():  # written only when set, so a scenario without it reads back unchanged
+        params["intent"] = dict(rate_hz=p.intent.rate_hz, latency_s=p.intent.latency_s, loss=p.intent.loss)
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}
@@ -476,6 +516,10 @@ def scenario_to_dict(s: Scenario) -> dict:
             vd.update(start=v.start.tolist(), goal=v.goal.tolist(), speed=v.speed)
             if v.heading is not None:
                 vd["heading_deg"] = math.degrees(v.heading)
+        if v.cooperative:
+            vd["cooperative"] = True
+        if v.departure > 0:
+            vd["departure"] = v.departure
         vehicles.append(vd)
     d = {"format": FORMAT, "name": s.name}
     if s.about:

@@ -18,6 +18,7 @@ from uavdaa.guidance.registry import SCRIPTED
 from uavdaa.kinematics import arc_step_inplace
 from uavdaa.sim.metrics import A_DEC_LAST, A_LOST, count_side, metrics_dict, new_accumulator, step_metrics
 from uavdaa.sim.result import SimResult
+from uavdaa.sim.intent import IntentNetwork, has_intent
 from uavdaa.sim.sensing import isotropic_sigma, make_filter, measure
 from uavdaa.sim.setup import as_scenario, initial_headings, law_rng, polygon_set, resolve_laws, steps_max
 
@@ -67,9 +68,15 @@ class Simulation:
         self.observers = [i for i in range(n) if self.sees[i] == "all" and not self.scripted[i]]
         self._obs_row = {i: r for r, i in enumerate(self.observers)}
         self.filt = make_filter(filter or p.sensor.filter, (len(self.observers), n), dt, p.sensor)
-        # a recorded track enters the airspace at its first time
-        self.enters_at = np.array([v.trajectory.t[0] if v.trajectory is not None else 0.0 for v in sc.vehicles])
+        # a recorded track enters the airspace at its first time, a guided vehicle at its departure
+        self.enters_at = np.array([v.trajectory.t[0] if v.trajectory is not None else v.departure
+                                   for v in sc.vehicles])
         self.active = self.enters_at <= 0.0
+        self._departing = np.array([v.trajectory is None and v.departure > 0 for v in sc.vehicles])
+        self._to_reset = []  # vehicles that departed at the last step: their laws' reset is due
+        # intent sharing among cooperative vehicles (sim.intent); None when no vehicle shares
+        self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
+        self._resolution = [(False, None, math.nan, None)] * n
         self.arrived_at = np.full(n, np.nan)
         self.must_arrive = np.array([not self.scripted[i] and (i == 0 or self.sees[i] == "all") for i in range(n)])
         self.guided = np.array([not s for s in self.scripted], dtype=np.bool_)
@@ -128,7 +135,10 @@ class Simulation:
 
     @property
     def done(self) -> bool:
-        return self.k >= self.steps_max or not (self.active & self.must_arrive).any()
+        flying = self.active
+        if self._departing.any():  # a flight not yet departed is still to fly
+            flying = flying | (self._departing & np.isnan(self.arrived_at) & (self.enters_at > self.t + 1e-9))
+        return self.k >= self.steps_max or not (flying & self.must_arrive).any()
 
     def _own_state(self, i) -> OwnState:
         return OwnState(position=self.pos[i].copy(), heading=float(self.heading[i]), speed=float(self.speed[i]),
@@ -169,6 +179,8 @@ class Simulation:
             return self._perceived[1]
         p = self.scenario.parameters
         n = self.n
+        if self.intent is not None:
+            self.intent.tick(self.k, self.pos, self.speed, self.active, self._resolution)
         if self.observers:
             zp, zv, sig = measure(self.rng, self.pos, self.vel, (len(self.observers), n), p.sensor.sigma,
                                   p.sensor.velocity_sigma, self.extra_sigma, p.sensor.dropout)
@@ -191,9 +203,12 @@ class Simulation:
                     idx = np.flatnonzero(self.active & (np.arange(n) != i))
                     self._others[key] = (idx, tuple(self.ids[j] for j in idx))
                 others, other_ids = self._others[key]
+                intents = None
+                if self.intent is not None and self.intent.coop[i]:
+                    intents = self.intent.view(i, others, self.t)
                 worlds[i] = Perception(polygons=self.polys, intruder_positions=e_pos[r, others],
                                        intruder_velocities=e_vel[r, others], intruder_sigma=e_sig[r, others],
-                                       intruder_cov=e_cov[r, others], intruder_ids=other_ids)
+                                       intruder_cov=e_cov[r, others], intruder_ids=other_ids, intents=intents)
                 if i == 0:
                     self.est[self.k, others] = e_pos[r, others]
                     self.est_sigma[self.k, others] = e_sig[r, others]
@@ -205,6 +220,9 @@ class Simulation:
         worlds = self.perceive()
         n = self.n
         k = self.k
+        for i in self._to_reset:  # departed at the last step: the law starts now
+            self.memory[i] = self.laws[i].reset(self._own_state(i), worlds[i], rng=law_rng(self.seed, i), forecast=None)
+        self._to_reset = []
         u = np.zeros(n)
         given = heading_rates or {}
         dec = 0
@@ -222,6 +240,11 @@ class Simulation:
             dec += 1
             self.memory[i] = c.memory
             u[i] = c.heading_rate
+            if self.intent is not None and self.intent.coop[i]:
+                rec = c.record
+                resolving = getattr(rec, "status", None) == "resolving"
+                self._resolution[i] = (resolving, getattr(rec, "side", None), float(getattr(rec, "target", math.nan))
+                                       if resolving else math.nan, getattr(rec, "defining_object", None))
             if i == 0 and c.record is not None:
                 count_side(self.A, _SIDES.get(getattr(c.record, "side", None), 0))
                 if self.record_decisions:
@@ -245,6 +268,11 @@ class Simulation:
                                     & (self.enters_at <= t + 1e-9)):
                 self._set_from_track(i, t)
                 self.active[i] = True
+        if self._departing.any():
+            for i in np.flatnonzero(~self.active & self._departing & np.isnan(self.arrived_at)
+                                    & (self.enters_at <= t + 1e-9)):
+                self.active[i] = True
+                self._to_reset.append(i)
         self.k = k + 1
         own_sep = self._metrics_at(self.k)
         if own_sep < self.R0 and self.active[0]:

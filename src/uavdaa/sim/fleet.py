@@ -496,6 +496,10 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, v in enumerate(sc.vehicles):
         if v.trajectory is not None:
             return f"vehicles[{i}] ('{v.id}'): a recorded trajectory"
+        if v.cooperative:
+            return f"vehicles[{i}] ('{v.id}'): cooperative (intent sharing is flown by the step loop)"
+        if v.departure > 0:
+            return f"vehicles[{i}] ('{v.id}'): a departure time (flights entering over time are flown by the step loop)"
     resolved = resolve_laws(sc, method=method, laws=laws, law_overrides=law_overrides,
                             fleet_law_overrides=fleet_law_overrides)
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):

@@ -1,0 +1,202 @@
+"""Cooperative DGC: the paper's law on shared intent (its "future direction"), docs/algorithm.md.
+
+`DGCCoop` is `uavdaa.guidance.dgc.DGC` (the same compiled decision, `dgc_decide`) with what the
+intruders broadcast (`uavdaa.guidance.intent.IntentView`, in ``Perception.intents``) put in front
+of it. Per intruder, per decision:
+
+* **conformance monitor**: an intruder is treated cooperatively only while it shares intent, its
+  latest message is at most ``stale_after`` s old, its intent does not say it has arrived, and
+  its measured track lies within ``conformance_bound`` m of where its intent puts it now; else it
+  is the paper's non-cooperative intruder (sensed position and velocity, sensor sigma), at once;
+* **prediction**: a cooperative intruder's position and velocity are those of its intent
+  (`predict_intent`: along its plan, or along its aimed heading while it resolves), with the
+  uncertainty ``intent_sigma`` in eqs. (3) and (6) in place of the sensor's;
+* **responsibility** (deterministic): of two cooperative vehicles the one of higher rank (lower
+  priority: filed later) gives way. The stand-on vehicle leaves a cooperative give-way intruder
+  out of its bands unless that intruder's intent (its resolution included) still brings it
+  within R0 of the stand-on vehicle's current track within ``give_way_horizon`` s;
+* **reciprocity**: when a vehicle resolves against a cooperative intruder of higher priority
+  that is itself resolving against it, it takes the intruder's sense of rotation, so the two
+  never mirror each other (both turn right or both turn left, each in its own frame).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from uavdaa.guidance.base import Command, law_config, require_positive
+from uavdaa.guidance.dgc import DGC, DGCRecord
+from uavdaa.guidance.intent import SIDE_CODES, predict_intent
+
+# why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
+COOPERATIVE = "cooperative"  # predicted along its intent
+GIVE_WAY = "gives-way"  # lower priority, its intent clears the own ship: left to give way
+NOT_SHARING = "not-sharing"  # a non-cooperative vehicle
+NO_INTENT = "no-intent"  # cooperative, but no message received yet
+STALE = "stale"  # latest message older than stale_after
+NONCONFORMING = "nonconforming"  # measured track off its intent by more than conformance_bound
+ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still seen
+TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED)
+_FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
+
+
+class DGCCoopRecord(DGCRecord):
+    """A `DGCRecord` with the cooperative treatment of each perceived intruder.
+
+    ``treatment`` maps every perceived intruder id to one of `TREATMENTS` (why it was, or was
+    not, treated cooperatively); ``reciprocal`` names the higher-priority intruder whose sense
+    of rotation was taken, or None. The arcs, P and Rp are those of the intruders handed to the
+    DGC decision (``intruder_ids``: the perceived ones less those left to give way).
+    """
+
+    __slots__ = ("treatment", "reciprocal")
+
+    def extra(self) -> dict:
+        d = DGCRecord.extra(self)
+        d["treatment"] = dict(self.treatment)
+        d["reciprocal"] = self.reciprocal
+        return d
+
+    @property
+    def cooperative_ids(self) -> tuple:
+        """The intruders predicted along their intent or left to give way."""
+        return tuple(k for k, v in self.treatment.items() if v in (COOPERATIVE, GIVE_WAY))
+
+
+def _as_coop_record(rec: DGCRecord, treatment, reciprocal) -> DGCCoopRecord:
+    out = DGCCoopRecord(rec.time, rec.heading_rate, rec.status, rec.side, rec._packed, rec.defining_object,
+                        rec._theorem_bits, rec.intruder_ids)
+    out.treatment = treatment
+    out.reciprocal = reciprocal
+    return out
+
+
+def _cpa_within(rx, ry, wx, wy, horizon):
+    """Distance of closest approach of relative tracks r + w t over t in [0, horizon] (m)."""
+    w2 = wx * wx + wy * wy
+    t = np.where(w2 > 0, -(rx * wx + ry * wy) / np.where(w2 > 0, w2, 1.0), 0.0)
+    t = np.clip(t, 0.0, horizon)
+    return np.hypot(rx + wx * t, ry + wy * t)
+
+
+@law_config
+class DGCCoop(DGC):
+    """DGC on shared intent (cooperative DGC); every `DGC` parameter, and:
+
+    Parameters (keyword-only)
+    -------------------------
+    intent_sigma : float
+        Standard deviation (m) of a cooperative intruder's intent-predicted position, used in
+        eqs. (3) and (6) in place of the sensor's sigma: Rp = R0 + 3 intent_sigma P.
+    conformance_bound : float
+        Largest distance (m) between an intruder's measured (filtered) position and its
+        intent-predicted one for it to be treated cooperatively; it must cover the sensor's
+        filtered error and lag (with the paper's sigma of 50 m, about 11 m and V tau = 14 m).
+    stale_after : float
+        Age (s) beyond which an intruder's latest intent no longer counts.
+    give_way_horizon : float
+        Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
+        intruder's intent clears R0 of its own current track.
+
+    Examples
+    --------
+    >>> law = DGCCoop(R0=50.0)
+    >>> law.name, law.intent_sigma, law.give_way_horizon
+    ('dgc-coop', 3.0, 6.0)
+    """
+
+    name = "dgc-coop"
+    intent_sigma: float = 3.0
+    conformance_bound: float = 100.0
+    stale_after: float = 3.0
+    give_way_horizon: float = 6.0
+
+    def validate(self):
+        super().validate()
+        p = self.params
+        require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
+        v = p["intent_sigma"]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
+            raise ValueError(f"intent_sigma: must be a non-negative number, got {v!r}")
+
+    def prepare(self):
+        super().prepare()
+        forced = self._cfg.copy()
+        from uavdaa.guidance._kernel import CFG_HYST
+
+        forced[CFG_HYST] = _FORCE_HYSTERESIS
+        self._cache("_forced_cfg", forced)
+
+    def treat(self, own, world):
+        """Per perceived intruder: (treatment, keep, position, velocity, sigma) for the DGC decision.
+
+        ``keep`` (N,) flags the intruders handed to the decision; the arrays are the perceived
+        ones with the cooperative intruders' rows replaced by their intent's.
+        """
+        n = world.intruder_positions.shape[0]
+        pos = np.array(world.intruder_positions, dtype=float, copy=True)
+        vel = np.array(world.intruder_velocities, dtype=float, copy=True)
+        sig = np.array(world.intruder_sigma, dtype=float, copy=True)
+        keep = np.ones(n, dtype=bool)
+        iv = world.intents
+        if iv is None or n == 0:
+            return [NOT_SHARING] * n, keep, pos, vel, sig
+        p = self.params
+        ipos, ivel, arrived = predict_intent(iv, p["capture_radius"])
+        off = np.hypot(*(ipos - pos).T)
+        treatment = np.full(n, COOPERATIVE, dtype=object)
+        treatment[~np.isfinite(off) & iv.shares] = NO_INTENT
+        treatment[iv.shares & (iv.age > p["stale_after"])] = STALE
+        ok = iv.shares & (iv.age <= p["stale_after"])
+        treatment[ok & arrived] = ARRIVED
+        treatment[ok & ~arrived & ~(off <= p["conformance_bound"])] = NONCONFORMING
+        treatment[~iv.shares] = NOT_SHARING
+        coop = treatment == COOPERATIVE
+        pos[coop] = ipos[coop]
+        vel[coop] = ivel[coop]
+        sig[coop] = p["intent_sigma"]
+        # responsibility: a lower-priority cooperative intruder whose intent clears us gives way
+        lower = coop & (iv.rank > iv.own_rank)
+        if lower.any():
+            r = pos - own.position
+            w = vel - own.speed * np.array([np.cos(own.heading), np.sin(own.heading)])
+            cpa = _cpa_within(r[:, 0], r[:, 1], w[:, 0], w[:, 1], p["give_way_horizon"])
+            clears = lower & (cpa > p["R0"])
+            treatment[clears] = GIVE_WAY
+            keep &= ~clears
+        return list(treatment), keep, pos, vel, sig
+
+    def command(self, own, world, memory=None) -> Command:
+        """Heading rate (rad/s) with its `DGCCoopRecord`; memory as `DGC`'s."""
+        treatment, keep, pos, vel, sig = self.treat(own, world)
+        ids = world.intruder_ids or tuple(f"intruder {q}" for q in range(len(keep)))
+        cov = world.intruder_cov
+        if cov is not None:
+            cov = np.array(cov, dtype=float, copy=True)
+            coop = np.array([t == COOPERATIVE for t in treatment], dtype=bool)
+            if coop.any():
+                cov[coop] = np.eye(2) * self.params["intent_sigma"] ** 2
+            cov = cov[keep]
+        seen = dataclasses.replace(world, intruder_positions=pos[keep], intruder_velocities=vel[keep],
+                                   intruder_sigma=sig[keep], intruder_cov=cov,
+                                   intruder_ids=tuple(i for i, k in zip(ids, keep) if k), intents=None)
+        c = DGC.command(self, own, seen, memory)
+        reciprocal = None
+        iv = world.intents
+        rec = c.record
+        if iv is not None and rec.status == "resolving" and rec.defining_object in ids:
+            q = ids.index(rec.defining_object)
+            theirs = int(iv.side[q])
+            if (treatment[q] == COOPERATIVE and iv.rank[q] < iv.own_rank and iv.resolving[q]
+                    and iv.defining[q] == iv.own_id and theirs != 0 and theirs != SIDE_CODES[rec.side]):
+                # the reciprocal rule: the give-way vehicle takes the stand-on vehicle's sense of rotation
+                c = self._forced(own, seen, theirs, rec.defining_object)
+                reciprocal = rec.defining_object
+                rec = c.record
+        record = _as_coop_record(rec, dict(zip(ids, treatment)), reciprocal)
+        return Command(c.heading_rate, record, c.memory)
+
+    def _forced(self, own, world, side, defining):
+        """The DGC decision with the side ``side`` kept (the commitment of eq. 12 made unconditional)."""
+        return self._decide(own, world, (side, ("intruder", defining)), self._forced_cfg, True)

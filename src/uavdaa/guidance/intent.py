@@ -1,0 +1,129 @@
+"""What a cooperative vehicle knows of the others' intent, and where that intent puts them now.
+
+Pure data and NumPy: the simulated network that carries the broadcasts is `uavdaa.sim.intent`;
+the law that reads them is `uavdaa.guidance.dgc_coop.DGCCoop`. docs/algorithm.md, "Cooperative
+DGC", states the model and the guarantee.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SIDE_CODES = {"left": 1, "right": -1, None: 0}
+
+
+@dataclass(frozen=True)
+class IntentView:
+    """The latest intent each perceived intruder has broadcast, as one receiver holds it.
+
+    Arrays are aligned with ``Perception.intruder_ids`` (N rows). ``shares`` flags the intruders
+    that broadcast intent at all (cooperative vehicles); ``age`` (s) is the time since the stamp
+    of the latest message received from each (inf: none received). A message carries the sender's
+    ``position`` (N, 2) m and ``speed`` (m/s) at its stamp, its remaining flight plan ``plan``
+    (N, M, 2) m (waypoints in order, NaN rows after the last), whether it was ``resolving`` a
+    conflict, then its committed ``side`` (+1 left, -1 right, 0 none), ``aim`` (rad, the heading
+    it steered to) and ``defining`` (id of the object it resolved against, or None), and its
+    priority ``rank`` (lower flies first). ``own_id`` and ``own_rank`` are the receiver's.
+    """
+
+    own_id: str
+    own_rank: int
+    shares: np.ndarray
+    age: np.ndarray
+    position: np.ndarray
+    speed: np.ndarray
+    plan: np.ndarray
+    resolving: np.ndarray
+    side: np.ndarray
+    aim: np.ndarray
+    defining: tuple
+    rank: np.ndarray
+
+
+def predict_along_plan(position, speed, plan, elapsed):
+    """Where a vehicle flying its plan is ``elapsed`` seconds later, and its velocity there.
+
+    The plan is piecewise straight: from ``position`` to each waypoint of ``plan`` in turn at
+    ``speed``; the vehicle stops at the last waypoint (it has arrived and leaves the airspace).
+
+    Parameters
+    ----------
+    position : (N, 2) array
+        Positions at the stamp (m).
+    speed : (N,) array
+        Speeds (m/s).
+    plan : (N, M, 2) array
+        Waypoints (m); rows of NaN after a plan's last waypoint.
+    elapsed : (N,) array
+        Time flown since the stamp (s), non-negative.
+
+    Returns
+    -------
+    pos : (N, 2) array
+        Predicted positions (m).
+    vel : (N, 2) array
+        Predicted velocities (m/s); zero once the plan is flown.
+    done : (N,) bool array
+        Whether the plan is flown (the vehicle has arrived).
+
+    Examples
+    --------
+    >>> p, v, d = predict_along_plan(np.zeros((1, 2)), np.array([10.0]), np.array([[[100.0, 0.0], [100.0, 100.0]]]),
+    ...                              np.array([15.0]))
+    >>> p.round(6).tolist(), v.round(6).tolist(), d.tolist()
+    ([[100.0, 50.0]], [[0.0, 10.0]], [False])
+    """
+    position = np.asarray(position, dtype=float)
+    plan = np.asarray(plan, dtype=float)
+    n = position.shape[0]
+    pos = position.copy()
+    vel = np.zeros((n, 2))
+    left = np.asarray(speed, dtype=float) * np.asarray(elapsed, dtype=float)  # distance still to fly (m)
+    done = np.ones(n, dtype=bool)
+    speed = np.asarray(speed, dtype=float)
+    for m in range(plan.shape[1]):
+        wp = plan[:, m]
+        valid = ~np.isnan(wp[:, 0]) & done  # `done` here: no earlier leg still being flown
+        d = wp - pos
+        L = np.hypot(d[:, 0], d[:, 1])
+        unit = np.divide(d, L[:, None], out=np.zeros_like(d), where=L[:, None] > 0)
+        on_leg = valid & (left < L)
+        passed = valid & ~on_leg
+        pos = np.where(on_leg[:, None], pos + unit * left[:, None], np.where(passed[:, None], wp, pos))
+        vel = np.where(on_leg[:, None], unit * speed[:, None], vel)
+        left = np.where(passed, left - L, np.where(on_leg, 0.0, left))
+        done = done & ~on_leg
+    return pos, vel, done
+
+
+def predict_intent(view: IntentView, capture_radius: float = 0.0):
+    """Each intruder's position and velocity now, predicted along its latest intent.
+
+    A sender that was resolving is predicted straight along its aimed heading at its speed; one
+    that was not, along its remaining plan (`predict_along_plan`) from its position at the stamp,
+    over the message's age. Rows without a message are NaN.
+
+    Returns ``(pos, vel, arrived)``: (N, 2) m, (N, 2) m/s and (N,) bool (its plan flown to within
+    ``capture_radius`` of the last waypoint: by its intent it has left the airspace).
+    """
+    age = np.where(np.isfinite(view.age), view.age, np.nan)
+    pos, vel, done = predict_along_plan(view.position, view.speed, view.plan, np.nan_to_num(age))
+    aim_v = view.speed[:, None] * np.stack([np.cos(view.aim), np.sin(view.aim)], axis=1)
+    res = view.resolving & np.isfinite(view.aim)
+    pos = np.where(res[:, None], view.position + aim_v * np.nan_to_num(age)[:, None], pos)
+    vel = np.where(res[:, None], aim_v, vel)
+    last = _last_waypoint(view.plan)
+    d_last = np.hypot(*(last - pos).T)
+    arrived = ~res & (done | (d_last <= capture_radius))
+    none = ~np.isfinite(view.age)
+    pos[none] = np.nan
+    vel[none] = np.nan
+    return pos, vel, arrived & ~none
+
+
+def _last_waypoint(plan):
+    """(N, 2) last non-NaN waypoint of each plan."""
+    ok = ~np.isnan(plan[:, :, 0])
+    idx = np.where(ok.any(axis=1), plan.shape[1] - 1 - np.argmax(ok[:, ::-1], axis=1), 0)
+    return plan[np.arange(plan.shape[0]), idx]
