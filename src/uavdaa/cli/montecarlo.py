@@ -23,8 +23,10 @@ def add_arguments(p):
                                                                   "from the origin)")
     from uavdaa.cli.options import add_law_arguments, law_choices_help
 
-    p.add_argument("--methods", default="dgc", help=f"comma-separated guidance laws of the ownship (default dgc; "
+    p.add_argument("--methods", default=None, help=f"comma-separated guidance laws of the ownship (default dgc; "
                                                     f"known: {law_choices_help()}; packages add more)")
+    p.add_argument("--fleet", metavar="LAW", help="every guided vehicle of the scenario flies LAW (cooperative for "
+                                                  "dgc-coop); the ownship's methods default to LAW")
     p.add_argument("--seed", type=int, default=0, help="root seed; run k's seed is spawned from it (default 0)")
     p.add_argument("--out", default="montecarlo-out", metavar="DIR", help="results folder (default montecarlo-out)")
     p.add_argument("--campaign", default="montecarlo", metavar="NAME", help="campaign name (default montecarlo)")
@@ -79,7 +81,15 @@ def main(args):
     check_executor_arguments(args)
     if args.seed < 0:
         raise UserError(f"--seed: must be non-negative, got {args.seed}")
-    methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    overrides = list(args.overrides)
+    if args.fleet:
+        from uavdaa.cli.run import fleet_override_list
+
+        if Path(args.scenario).is_dir():
+            raise UserError(f"--fleet: {args.scenario} is a folder of encounters; give one scenario")
+        overrides = fleet_override_list(args.scenario, args.fleet) + overrides
+    method_text = args.methods if args.methods is not None else (args.fleet or "dgc")
+    methods = tuple(m.strip() for m in method_text.split(",") if m.strip())
     if not methods:
         raise UserError("--methods: give at least one method, e.g. --methods dgc,apf")
     from uavdaa.errors import as_validation_error
@@ -90,7 +100,7 @@ def main(args):
             law_class(m)
     if args.ring_radius is not None and args.intruder_ring is None:
         raise UserError("--ring-radius: only with --intruder-ring")
-    common = dict(methods=methods, seed=args.seed, name=args.campaign, overrides=args.overrides, filter=args.filter,
+    common = dict(methods=methods, seed=args.seed, name=args.campaign, overrides=overrides, filter=args.filter,
                   reference=None if args.no_reference else C.REFERENCE_METHOD)
     if Path(args.scenario).is_dir():
         if args.intruder_ring is not None or args.runs is not None:

@@ -11,8 +11,9 @@ import sys
 def add_arguments(p):
     from uavdaa.cli.montecarlo import add_executor_arguments
 
-    p.add_argument("what", choices=["table2", "fig5", "fig6", "fig7", "fig8", "fig9", "all"],
-                   help="the experiment (fig6 is table2's box plots), or all")
+    p.add_argument("what", choices=["table2", "fig5", "fig6", "fig7", "fig8", "fig9", "all", "dense"],
+                   help="the experiment (fig6 is table2's box plots), or all (the paper's); dense: the dense-traffic "
+                        "benchmark of whole fleets (docs/algorithm.md, cooperative DGC)")
     p.add_argument("--out", default="out", metavar="DIR", help="output folder (default out/)")
     p.add_argument("--runs", type=int, metavar="N",
                    help="Table 2's number of intruders and Fig. 7's repetitions per sigma (default 100 and 12)")
@@ -21,6 +22,14 @@ def add_arguments(p):
                    help="'auto' (default) flies the runs that keep no decision records on the compiled fleet "
                         "stepper, 'step' flies every run in the readable loop (the same results, slower)")
     add_executor_arguments(p)
+    g = p.add_argument_group("dense")
+    g.add_argument("--quick", action="store_true", help="dense: the small fleets of the experiments file (for CI)")
+    g.add_argument("--ring", metavar="N,N,...", help="dense: ring:N fleet sizes (default 10,50,100,200,500,1000)")
+    g.add_argument("--density", metavar="D,D,...", help="dense: utm densities per km^2 (default 1,5,20,50)")
+    g.add_argument("--utm-options", metavar="OPTS", help="dense: options of utm:DENSITY, e.g. size=2,window=60")
+    g.add_argument("--laws", metavar="LAW,LAW,...", help="dense: the laws (default dgc,dgc-coop,orca,mvp,vo)")
+    g.add_argument("--ring-time-limit", type=float, metavar="S",
+                   help="dense: cap the ring flights at S seconds (partial runs, for compute per step)")
     from uavdaa.cli.progress import add_quiet
 
     add_quiet(p)
@@ -41,6 +50,8 @@ def main(args):
     if args.seed < 0:
         raise UserError(f"--seed: must be non-negative, got {args.seed}")
     t0 = time.perf_counter()
+    if args.what == "dense":
+        return _dense(args)
     try:
         s = reproduce(args.what, args.out, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
                       runs=args.runs, seed=args.seed, progress=False if args.quiet else None,
@@ -69,6 +80,41 @@ def main(args):
 
     report = write_report(args.out, progress=False if args.quiet else None)
     print(f"  summary: {args.out.rstrip('/')}/summary.md; report: {report}")
+    return 0
+
+
+def _list(text, kind, flag):
+    from uavdaa.cli.main import UserError
+
+    if text is None:
+        return None
+    try:
+        return [kind(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UserError(f"{flag}: expected a comma-separated list, got {text!r}") from None
+
+
+def _dense(args):
+    from uavdaa.errors import as_validation_error
+    from uavdaa.experiments.dense import check_lists, dense_benchmark
+
+    rings = _list(args.ring, int, "--ring")
+    densities = _list(args.density, float, "--density")
+    laws = _list(args.laws, str, "--laws")
+    with as_validation_error():
+        check_lists(rings or (), densities or ())
+        if laws:
+            from uavdaa.guidance.registry import law_class
+
+            for law in laws:
+                law_class(law)
+        s = dense_benchmark(args.out, rings=rings, densities=densities, laws=laws, seed=args.seed, quick=args.quick,
+                            utm_options=args.utm_options, ring_time_limit=args.ring_time_limit,
+                            log=None if args.quiet else (lambda m: print(m, file=sys.stderr)))
+    from uavdaa.experiments.dense import dense_markdown
+
+    print(dense_markdown(s), end="")
+    print(f"  results: {args.out.rstrip('/')}/dense.json, dense.md")
     return 0
 
 

@@ -12,6 +12,8 @@ def add_arguments(p):
     from uavdaa.cli.options import add_law_arguments, law_choices_help
 
     p.add_argument("--method", help=f"guidance law of the ownship ({law_choices_help()}; packages add more)")
+    p.add_argument("--fleet", metavar="LAW", help="every guided vehicle flies LAW (a law that shares intent, "
+                                                  "dgc-coop, also makes them cooperative)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (default 0)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a field by its path, e.g. parameters.sensor.sigma=20 (repeatable)")
@@ -25,6 +27,19 @@ def add_arguments(p):
     from uavdaa.cli.progress import add_quiet
 
     add_quiet(p)
+
+
+def fleet_override_list(spec, law) -> list:
+    """The overrides of ``--fleet LAW`` for scenario ``spec`` (an unknown law: one line, exit 2)."""
+    from uavdaa.errors import as_validation_error
+    from uavdaa.guidance.registry import law_class
+    from uavdaa.scenario.combine import fleet_overrides
+    from uavdaa.scenario.io import scenario_source_dict
+
+    with as_validation_error():
+        law_class(law)
+    d, _ = scenario_source_dict(spec)
+    return fleet_overrides(d, law)
 
 
 def _fmt(x, unit=""):
@@ -43,7 +58,10 @@ def main(args):
 
     if args.seed < 0:
         raise UserError(f"--seed: must be non-negative, got {args.seed}")
-    sc = load_scenario(args.scenario, overrides=args.overrides)
+    overrides = list(args.overrides)
+    if args.fleet:
+        overrides = fleet_override_list(args.scenario, args.fleet) + overrides
+    sc = load_scenario(args.scenario, overrides=overrides)
     if args.zones or args.traffic:
         from uavdaa.scenario.combine import add_traffic, add_zones
 

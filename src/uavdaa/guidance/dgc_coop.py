@@ -22,6 +22,7 @@ of it. Per intruder, per decision:
 from __future__ import annotations
 
 import dataclasses
+from typing import ClassVar
 
 import numpy as np
 
@@ -107,6 +108,7 @@ class DGCCoop(DGC):
     """
 
     name = "dgc-coop"
+    shares_intent: ClassVar[bool] = True  # `uavdaa run --fleet dgc-coop` makes its vehicles cooperative
     intent_sigma: float = 3.0
     conformance_bound: float = 100.0
     stale_after: float = 3.0
@@ -131,41 +133,48 @@ class DGCCoop(DGC):
     def treat(self, own, world):
         """Per perceived intruder: (treatment, keep, position, velocity, sigma) for the DGC decision.
 
-        ``keep`` (N,) flags the intruders handed to the decision; the arrays are the perceived
-        ones with the cooperative intruders' rows replaced by their intent's.
+        ``treatment`` maps the id of every intruder near enough to matter (measured within the
+        recognition range plus the conformance bound) to one of `TREATMENTS`; ``keep`` (N,) flags
+        the intruders handed to the decision; the arrays are the perceived ones with the
+        cooperative intruders' rows replaced by their intent's.
         """
         n = world.intruder_positions.shape[0]
         pos = np.array(world.intruder_positions, dtype=float, copy=True)
         vel = np.array(world.intruder_velocities, dtype=float, copy=True)
         sig = np.array(world.intruder_sigma, dtype=float, copy=True)
         keep = np.ones(n, dtype=bool)
-        iv = world.intents
-        if iv is None or n == 0:
-            return [NOT_SHARING] * n, keep, pos, vel, sig
+        ids = world.intruder_ids or tuple(f"intruder {q}" for q in range(n))
         p = self.params
-        ipos, ivel, arrived = predict_intent(iv, p["capture_radius"])
-        off = np.hypot(*(ipos - pos).T)
-        treatment = np.full(n, COOPERATIVE, dtype=object)
-        treatment[~np.isfinite(off) & iv.shares] = NO_INTENT
-        treatment[iv.shares & (iv.age > p["stale_after"])] = STALE
-        ok = iv.shares & (iv.age <= p["stale_after"])
-        treatment[ok & arrived] = ARRIVED
-        treatment[ok & ~arrived & ~(off <= p["conformance_bound"])] = NONCONFORMING
-        treatment[~iv.shares] = NOT_SHARING
-        coop = treatment == COOPERATIVE
-        pos[coop] = ipos[coop]
-        vel[coop] = ivel[coop]
-        sig[coop] = p["intent_sigma"]
+        rel = pos - own.position
+        near = np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < p["recognition_range_intruder"] + p["conformance_bound"])
+        iv = world.intents
+        if iv is None or near.size == 0:
+            return {ids[q]: NOT_SHARING for q in near}, keep, pos, vel, sig
+        rows = iv.take(near)
+        ipos, ivel, arrived = predict_intent(rows, p["capture_radius"])
+        off = np.hypot(*(ipos - pos[near]).T)
+        fresh = rows.age <= p["stale_after"]
+        t = np.full(near.size, COOPERATIVE, dtype=object)
+        t[~np.isfinite(rows.age)] = NO_INTENT
+        t[np.isfinite(rows.age) & ~fresh] = STALE
+        t[fresh & arrived] = ARRIVED
+        t[fresh & ~arrived & ~(off <= p["conformance_bound"])] = NONCONFORMING
+        t[~rows.shares] = NOT_SHARING
+        coop = t == COOPERATIVE
+        c = near[coop]
+        pos[c] = ipos[coop]
+        vel[c] = ivel[coop]
+        sig[c] = p["intent_sigma"]
         # responsibility: a lower-priority cooperative intruder whose intent clears us gives way
-        lower = coop & (iv.rank > iv.own_rank)
+        lower = coop & (rows.rank > iv.own_rank)
         if lower.any():
-            r = pos - own.position
-            w = vel - own.speed * np.array([np.cos(own.heading), np.sin(own.heading)])
+            r = pos[near] - own.position
+            w = vel[near] - own.speed * np.array([np.cos(own.heading), np.sin(own.heading)])
             cpa = _cpa_within(r[:, 0], r[:, 1], w[:, 0], w[:, 1], p["give_way_horizon"])
             clears = lower & (cpa > p["R0"])
-            treatment[clears] = GIVE_WAY
-            keep &= ~clears
-        return list(treatment), keep, pos, vel, sig
+            t[clears] = GIVE_WAY
+            keep[near[clears]] = False
+        return {ids[q]: str(x) for q, x in zip(near, t)}, keep, pos, vel, sig
 
     def command(self, own, world, memory=None) -> Command:
         """Heading rate (rad/s) with its `DGCCoopRecord`; memory as `DGC`'s."""
@@ -174,7 +183,7 @@ class DGCCoop(DGC):
         cov = world.intruder_cov
         if cov is not None:
             cov = np.array(cov, dtype=float, copy=True)
-            coop = np.array([t == COOPERATIVE for t in treatment], dtype=bool)
+            coop = np.array([treatment.get(i) == COOPERATIVE for i in ids], dtype=bool)
             if coop.any():
                 cov[coop] = np.eye(2) * self.params["intent_sigma"] ** 2
             cov = cov[keep]
@@ -185,16 +194,16 @@ class DGCCoop(DGC):
         reciprocal = None
         iv = world.intents
         rec = c.record
-        if iv is not None and rec.status == "resolving" and rec.defining_object in ids:
-            q = ids.index(rec.defining_object)
-            theirs = int(iv.side[q])
-            if (treatment[q] == COOPERATIVE and iv.rank[q] < iv.own_rank and iv.resolving[q]
-                    and iv.defining[q] == iv.own_id and theirs != 0 and theirs != SIDE_CODES[rec.side]):
+        if iv is not None and rec.status == "resolving" and treatment.get(rec.defining_object) == COOPERATIVE:
+            them = iv.take([ids.index(rec.defining_object)])
+            theirs = int(them.side[0])
+            if (them.rank[0] < iv.own_rank and them.resolving[0] and them.defining[0] == iv.own_id
+                    and theirs != 0 and theirs != SIDE_CODES[rec.side]):
                 # the reciprocal rule: the give-way vehicle takes the stand-on vehicle's sense of rotation
                 c = self._forced(own, seen, theirs, rec.defining_object)
                 reciprocal = rec.defining_object
                 rec = c.record
-        record = _as_coop_record(rec, dict(zip(ids, treatment)), reciprocal)
+        record = _as_coop_record(rec, treatment, reciprocal)
         return Command(c.heading_rate, record, c.memory)
 
     def _forced(self, own, world, side, defining):

@@ -14,21 +14,18 @@ SIDE_CODES = {"left": 1, "right": -1, None: 0}
 
 
 @dataclass(frozen=True)
-class IntentView:
-    """The latest intent each perceived intruder has broadcast, as one receiver holds it.
+class IntentRows:
+    """The latest intent held of some intruders (one row each).
 
-    Arrays are aligned with ``Perception.intruder_ids`` (N rows). ``shares`` flags the intruders
-    that broadcast intent at all (cooperative vehicles); ``age`` (s) is the time since the stamp
-    of the latest message received from each (inf: none received). A message carries the sender's
-    ``position`` (N, 2) m and ``speed`` (m/s) at its stamp, its remaining flight plan ``plan``
-    (N, M, 2) m (waypoints in order, NaN rows after the last), whether it was ``resolving`` a
-    conflict, then its committed ``side`` (+1 left, -1 right, 0 none), ``aim`` (rad, the heading
-    it steered to) and ``defining`` (id of the object it resolved against, or None), and its
-    priority ``rank`` (lower flies first). ``own_id`` and ``own_rank`` are the receiver's.
+    ``shares`` flags the intruders that broadcast intent at all (cooperative vehicles); ``age``
+    (s) is the time since the stamp of the latest message received from each (inf: none held). A
+    message carries the sender's ``position`` (N, 2) m and ``speed`` (m/s) at its stamp, its
+    remaining flight plan ``plan`` (N, M, 2) m (waypoints in order, NaN rows after the last),
+    whether it was ``resolving`` a conflict, then its committed ``side`` (+1 left, -1 right, 0
+    none), ``aim`` (rad, the heading it steered to) and ``defining`` (id of the object it resolved
+    against, or None), and the sender's priority ``rank`` (lower flies first).
     """
 
-    own_id: str
-    own_rank: int
     shares: np.ndarray
     age: np.ndarray
     position: np.ndarray
@@ -39,6 +36,71 @@ class IntentView:
     aim: np.ndarray
     defining: tuple
     rank: np.ndarray
+
+
+@dataclass(frozen=True)
+class IntentView:
+    """What one receiver holds of every vehicle's intent at one decision: message tables, read lazily.
+
+    ``others`` (N,) are the table rows of the perceived intruders, in the order of
+    ``Perception.intruder_ids``; a law reads the rows it needs with `take`, so a decision that
+    looks at a few near intruders does not pay for the whole fleet. Tables over the V vehicles:
+    ``shares`` (V,) cooperative flags, ``held_stamp`` (V,) the stamp of the latest message this
+    receiver got from each (-inf: none) and ``held_slot`` (V,) where it is in the senders' message
+    buffers ``stamp`` (V, K), ``position`` (V, K, 2), ``speed``, ``resolving``, ``side``, ``aim``,
+    ``defining`` (V, K); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time``
+    (s) is the decision's; ``own_id``, ``own_rank`` the receiver's. A held message whose buffer
+    slot has since been overwritten is no longer held.
+    """
+
+    own_id: str
+    own_rank: int
+    time: float
+    others: np.ndarray
+    shares: np.ndarray
+    held_stamp: np.ndarray
+    held_slot: np.ndarray
+    stamp: np.ndarray
+    position: np.ndarray
+    speed: np.ndarray
+    resolving: np.ndarray
+    side: np.ndarray
+    aim: np.ndarray
+    defining: np.ndarray
+    plan: np.ndarray
+    rank: np.ndarray
+
+    def shares_intent(self) -> np.ndarray:
+        """(N,) whether each perceived intruder is cooperative."""
+        return self.shares[self.others]
+
+    def take(self, q) -> IntentRows:
+        """The intent held of perceived intruders ``q`` (indices into ``others``)."""
+        v = self.others[np.asarray(q, dtype=np.int64)]
+        stamp = self.held_stamp[v]
+        slot = self.held_slot[v]
+        held = np.isfinite(stamp) & (self.stamp[v, slot] == stamp)
+        return IntentRows(
+            shares=self.shares[v], age=np.where(held, self.time - stamp, np.inf),
+            position=np.where(held[:, None], self.position[v, slot], np.nan),
+            speed=np.where(held, self.speed[v, slot], 0.0), plan=self.plan[v],
+            resolving=held & self.resolving[v, slot], side=np.where(held, self.side[v, slot], 0),
+            aim=np.where(held, self.aim[v, slot], np.nan),
+            defining=tuple(d if h else None for d, h in zip(self.defining[v, slot], held)), rank=self.rank[v])
+
+    @classmethod
+    def from_rows(cls, rows: IntentRows, *, own_id: str, own_rank: int, time: float = 0.0) -> "IntentView":
+        """A view holding exactly ``rows`` (one message each, stamped ``time - age``): for tests and tools."""
+        n = rows.age.shape[0]
+        held = np.isfinite(rows.age)
+        stamp = np.where(held, time - np.where(held, rows.age, 0.0), -np.inf)
+        one = lambda a: np.asarray(a)[:, None]  # noqa: E731 - one buffer slot per sender
+        return cls(own_id=own_id, own_rank=int(own_rank), time=float(time), others=np.arange(n),
+                   shares=np.asarray(rows.shares, dtype=bool), held_stamp=stamp, held_slot=np.zeros(n, dtype=np.int64),
+                   stamp=one(np.where(held, stamp, np.nan)), position=np.asarray(rows.position, float)[:, None, :],
+                   speed=one(rows.speed), resolving=one(rows.resolving), side=one(rows.side), aim=one(rows.aim),
+                   defining=one(np.array(rows.defining, dtype=object)), plan=np.asarray(rows.plan, float),
+                   rank=np.asarray(rows.rank))
 
 
 def predict_along_plan(position, speed, plan, elapsed):
@@ -97,7 +159,7 @@ def predict_along_plan(position, speed, plan, elapsed):
     return pos, vel, done
 
 
-def predict_intent(view: IntentView, capture_radius: float = 0.0):
+def predict_intent(view: IntentRows, capture_radius: float = 0.0):
     """Each intruder's position and velocity now, predicted along its latest intent.
 
     A sender that was resolving is predicted straight along its aimed heading at its speed; one

@@ -28,6 +28,7 @@ BUILTIN_LAWS = {
     "pso": ("uavdaa.guidance.pso", "PSO"),
     "vo": ("uavdaa.guidance.vo", "VelocityObstacle"),
     "mvp": ("uavdaa.guidance.mvp", "MVP"),
+    "orca": ("uavdaa.guidance.orca", "ORCA"),
 }
 # the vehicle that flies a recorded track; not a law
 SCRIPTED = "scripted"

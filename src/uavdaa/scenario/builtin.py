@@ -124,6 +124,156 @@ def ring(n: int, *, radius: float | None = None, with_obstacles: bool | None = N
     }
 
 
+UTM_SIDE = 5000.0  # m: the side of the utm:DENSITY square
+UTM_TILE = 1250.0  # m: spacing of the tiles of the paper's three zones (4 x 4 over the square)
+UTM_SPEED = 14.0  # m/s, the paper's UAV speed
+
+
+def _utm_options(text: str) -> dict:
+    """``DENSITY[,seed=S][,window=W][,size=KM][,zones=paper|none]`` -> keyword arguments of `utm`."""
+    head, *items = text.split(",")
+    try:
+        out = {"density": float(head)}
+    except ValueError:
+        raise ValidationError(f"utm:{text}: expected utm:DENSITY (UAVs per km^2), e.g. utm:5") from None
+    for item in items:
+        key, _, value = item.partition("=")
+        try:
+            if key == "seed":
+                out["seed"] = int(value)
+            elif key == "window":
+                out["window"] = float(value)
+            elif key == "size":
+                out["side"] = 1000.0 * float(value)
+                if not 1.0 <= out["side"] / 1000.0 <= 50.0:
+                    raise ValueError
+            elif key == "zones" and value in ("paper", "none"):
+                out["zones"] = value
+            else:
+                raise ValueError
+        except ValueError:
+            raise ValidationError(f"utm:{text}: bad option {item!r} (options: seed=INT, window=SECONDS, "
+                                  f"size=KM (1 to 50), zones=paper|none)") from None
+    return out
+
+
+def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "paper", side: float = UTM_SIDE,
+        R0: float = 50.0) -> dict:
+    """Random origin-destination flights in a ``side`` x ``side`` square at ``density`` UAVs per km^2 in the air.
+
+    The flights in the air at t = 0 (density x area of them) are taken mid-flight: each a random
+    origin-destination pair with its start a uniform fraction of the way along it; then flights
+    depart over ``window`` s as a Poisson process at the rate that keeps the number in the air
+    (Little's law: the number in the air over the mean flight time). Origins and destinations are
+    uniform in the square, outside the zones by R0 (``zones='paper'``: the paper's three zones tiled
+    at 1250 m, 4 x 4 over 5 km; 'none': open sky), with a straight flight of at least 500 m; an origin closer
+    than 2 R0 to any other flight in the air at its departure (flying straight) is drawn again. All
+    draws take one `numpy.random.Generator` seeded with ``seed``; the vehicles are in order of
+    departure (the ownship first), all at 14 m/s, all seeing all.
+    """
+    import numpy as np
+
+    from uavdaa.geometry.polygon import signed_distance
+
+    if not (density > 0 and math.isfinite(density)):
+        raise ValidationError(f"utm: density must be a positive number of UAVs per km^2, got {density!r}")
+    if not window >= 0:
+        raise ValidationError(f"utm: window must be non-negative, got {window!r}")
+    rng = np.random.default_rng(int(seed))
+    half = side / 2.0
+    obstacles = []
+    if zones == "paper":
+        k = max(1, int(round(side / UTM_TILE)))
+        centres = [(-(k - 1) / 2 + i) * UTM_TILE for i in range(k)]
+        for cy in centres:
+            for cx in centres:
+                for o in _paper()["obstacles"]:
+                    v = [[x + cx, y + cy] for x, y in o["vertices"]]
+                    obstacles.append({"name": f"{o['name']} ({cx:+.0f}, {cy:+.0f})", "vertices": v})
+    polys = [np.array(o["vertices"], dtype=float) for o in obstacles]
+
+    def free(pt):
+        return all(float(signed_distance(pt, v)) > R0 for v in near(pt))
+
+    boxes = np.array([[v[:, 0].min(), v[:, 1].min(), v[:, 0].max(), v[:, 1].max()] for v in polys]).reshape(-1, 4)
+
+    def near(pt):  # the zones whose bounding box is within R0 of the point
+        hit = ((boxes[:, 0] - R0 <= pt[0]) & (pt[0] <= boxes[:, 2] + R0) & (boxes[:, 1] - R0 <= pt[1])
+               & (pt[1] <= boxes[:, 3] + R0))
+        return [polys[j] for j in np.flatnonzero(hit)]
+
+    def od():
+        while True:
+            a = rng.uniform(-half, half, 2)
+            b = rng.uniform(-half, half, 2)
+            if np.hypot(*(b - a)) >= 500.0 and free(a) and free(b):
+                return a, b
+
+    n_air = max(1, int(round(density * side * side / 1e6)))
+    # the mean straight flight time, for the departure rate (a fixed sample of the same law, same seed)
+    lengths = [np.hypot(*np.subtract(*od())) for _ in range(400)]
+    mean_time = float(np.mean(lengths)) / UTM_SPEED
+    flights = []  # (origin, destination, departure time)
+    cap = 64
+    O, D, T0 = np.zeros((cap, 2)), np.zeros((cap, 2)), np.zeros(cap)
+
+    def clear_of_others(pt, t):
+        m = len(flights)
+        L = np.hypot(*(D[:m] - O[:m]).T)
+        s = (t - T0[:m]) * UTM_SPEED
+        flying = (s >= 0) & (s < L)
+        where = O[:m] + (D[:m] - O[:m]) * (s / np.where(L > 0, L, 1.0))[:, None]
+        return not np.any(flying & (np.hypot(*(where - pt).T) < 2 * R0))
+
+    def add(a, b, t0):
+        nonlocal O, D, T0
+        m = len(flights)
+        if m == O.shape[0]:
+            O, D, T0 = (np.concatenate([X, np.zeros_like(X)]) for X in (O, D, T0))
+        O[m], D[m], T0[m] = a, b, t0
+        flights.append((a, b, t0))
+
+    while len(flights) < n_air:
+        a, b = od()
+        start = a + rng.uniform(0.0, 1.0) * (b - a)
+        if np.hypot(*(b - start)) >= 100.0 and free(start) and clear_of_others(start, 0.0):
+            add(start, b, 0.0)
+    t = 0.0
+    rate = n_air / mean_time
+    while True:
+        t += rng.exponential(1.0 / rate)
+        if t > window:
+            break
+        for _ in range(100):
+            a, b = od()
+            if clear_of_others(a, round(t, 1)):
+                add(a, b, round(t, 1))
+                break
+    vehicles = []
+    for k, (a, b, t0) in enumerate(flights):
+        v = {"id": f"uav{k}", "start": [round(float(a[0]), 3), round(float(a[1]), 3)],
+             "goal": [round(float(b[0]), 3), round(float(b[1]), 3)], "speed": UTM_SPEED, "guidance": "dgc",
+             "sees": "all"}
+        if t0 > 0:
+            v["departure"] = t0
+        vehicles.append(v)
+    params = copy.deepcopy(_paper()["parameters"])
+    longest = max(np.hypot(*(b - a)) for a, b, _ in flights) / UTM_SPEED
+    params["time_limit"] = round(window + 3.0 * longest, 1)
+    params["R0"] = R0
+    return {
+        "format": FORMAT,
+        "name": f"utm-{density:g}" + (f"-{side / 1000:g}km" if side != UTM_SIDE else "") + (f"-seed{seed}" if seed else ""),
+        "about": f"{len(flights)} random origin-destination flights in a {side / 1000:g} km square at {density:g} UAVs "
+                 f"per km^2 in the air ({n_air}), departing over {window:g} s"
+                 + (f", among the paper's three zones tiled ({len(obstacles)} zones)." if zones == "paper" else ", open sky."),
+        "origin_lonlat": _paper().get("origin_lonlat"),
+        "parameters": params,
+        "obstacles": obstacles,
+        "vehicles": vehicles,
+    }
+
+
 def _fast_point(sign: float) -> list:
     t_meet = 600.0 / 14.0
     a = math.radians(120.0)
@@ -173,6 +323,9 @@ def builtin_names():
     """Names and one-line descriptions of the built-in scenarios (plus the ring:N family)."""
     out = [(k, v[0]) for k, v in BUILTIN.items()]
     out.append(("ring:N", "N UAVs on a ring, each to its opposite point (N <= 9: the paper's ring and obstacles)"))
+    out.append(("utm:DENSITY", "Random origin-destination flights over 5 km x 5 km at DENSITY UAVs per km^2 in the air, "
+                               "departing over time, among the paper's zones tiled (options ,seed=S ,window=W ,size=KM "
+                               ",zones=none)"))
     return out
 
 
@@ -186,4 +339,6 @@ def builtin_dict(name: str) -> dict | None:
         except ValueError:
             return None
         return ring(n)
+    if name.startswith("utm:"):
+        return utm(**_utm_options(name.split(":", 1)[1]))
     return None

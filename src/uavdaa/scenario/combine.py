@@ -57,3 +57,20 @@ def add_traffic(sc: Scenario, path) -> Scenario:
         ids.add(v["id"])
     d["vehicles"] = list(d["vehicles"]) + tracks
     return scenario_from_dict(d, where=f"{sc.name} + {path}")
+
+
+def fleet_overrides(d: dict, law: str) -> list:
+    """``--set``-style overrides that make every guided vehicle of scenario dict ``d`` fly ``law``
+    (``uavdaa run --fleet LAW``); a law that shares intent (class attribute ``shares_intent``)
+    also makes them ``cooperative``. Recorded tracks ('scripted') are left as they are."""
+    from uavdaa.guidance.registry import SCRIPTED, law_class
+
+    coop = bool(getattr(law_class(law), "shares_intent", False))
+    out = []
+    for i, v in enumerate(d.get("vehicles", [])):
+        if v.get("guidance") == SCRIPTED:
+            continue
+        out.append((["vehicles", str(i), "guidance"], law))
+        if coop:
+            out.append((["vehicles", str(i), "cooperative"], True))
+    return out

@@ -74,6 +74,7 @@ class Simulation:
         self.active = self.enters_at <= 0.0
         self._departing = np.array([v.trajectory is None and v.departure > 0 for v in sc.vehicles])
         self._to_reset = []  # vehicles that departed at the last step: their laws' reset is due
+        self.departed_at = np.where(self.active, 0.0, np.nan)  # when each guided vehicle took off (s)
         # intent sharing among cooperative vehicles (sim.intent); None when no vehicle shares
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
         self._resolution = [(False, None, math.nan, None)] * n
@@ -269,9 +270,14 @@ class Simulation:
                 self._set_from_track(i, t)
                 self.active[i] = True
         if self._departing.any():
+            # a departure is held on the ground while another vehicle flies within 2 R0 of its start
             for i in np.flatnonzero(~self.active & self._departing & np.isnan(self.arrived_at)
                                     & (self.enters_at <= t + 1e-9)):
+                near = np.hypot(*(self.pos[self.active] - self.pos[i]).T)
+                if near.size and near.min() < 2.0 * self.R0:
+                    continue
                 self.active[i] = True
+                self.departed_at[i] = t
                 self._to_reset.append(i)
         self.k = k + 1
         own_sep = self._metrics_at(self.k)

@@ -49,7 +49,8 @@ class IntentNetwork:
         self.loss = float(ip.loss)
         self.rng = np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(INTENT_STREAM_KEY,)))
         K = self.slots = self.delay // self.period + HISTORY
-        self.goal = np.array([v.goal for v in vs], dtype=float).reshape(n, 2)
+        self.plan = np.array([v.goal for v in vs], dtype=float).reshape(n, 1, 2)  # the plan: the goal
+        self.rank = np.arange(n)  # priority: the order of filing
         # the senders' ring buffers of messages, slot = broadcast count mod K
         self.m_stamp = np.full((n, K), np.nan)
         self.m_pos = np.full((n, K, 2), np.nan)
@@ -102,23 +103,11 @@ class IntentNetwork:
             self.r_slot[r, senders[c]] = slots[c]
 
     def view(self, i: int, others, t: float) -> IntentView:
-        """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t``."""
-        others = np.asarray(others, dtype=np.int64)
-        stamp = self.r_stamp[i, others]
-        slot = self.r_slot[i, others]
-        held = np.isfinite(stamp) & (self.m_stamp[others, slot] == stamp)  # not yet overwritten
-        age = np.where(held, t - stamp, np.inf)
-        return IntentView(
-            own_id=self.ids[i], own_rank=int(i), shares=self.coop[others], age=age,
-            position=np.where(held[:, None], self.m_pos[others, slot], np.nan),
-            speed=np.where(held, self.m_speed[others, slot], 0.0),
-            plan=self.goal[others][:, None, :].copy(),
-            resolving=held & self.m_resolving[others, slot],
-            side=np.where(held, self.m_side[others, slot], 0),
-            aim=np.where(held, self.m_aim[others, slot], np.nan),
-            defining=tuple(d if h else None for d, h in zip(self.m_defining[others, slot], held)),
-            rank=others.copy(),
-        )
+        """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t`` (tables, not copies)."""
+        return IntentView(own_id=self.ids[i], own_rank=int(i), time=t, others=np.asarray(others, dtype=np.int64),
+                          shares=self.coop, held_stamp=self.r_stamp[i], held_slot=self.r_slot[i], stamp=self.m_stamp,
+                          position=self.m_pos, speed=self.m_speed, resolving=self.m_resolving, side=self.m_side,
+                          aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank)
 
 
 def has_intent(scenario) -> bool:

@@ -1,0 +1,164 @@
+"""ORCA (optimal reciprocal collision avoidance) through RVO2's Python bindings, on the paper's vehicles.
+
+A dense-traffic baseline (docs/baselines.md). At every decision the own ship builds an RVO2
+simulation (``pyrvo``, the optional extra ``uavdaa[orca]``) of itself and the intruders it
+recognises (within ``recognition_range_intruder``, at their perceived positions and velocities,
+each preferring to keep its velocity), with the zones it recognises as RVO2 obstacles, and lets
+RVO2 take one step of ``dt``: the own ship's new velocity is ORCA's, the velocity closest to its
+preferred one (``speed`` towards the waypoint) in the intersection of the half-planes of the
+reciprocal velocity obstacles over ``time_horizon`` (van den Berg, Guy, Lin and Manocha 2011).
+Every agent has the radius R0 / 2, so ORCA keeps the centres R0 apart when both sides apply it.
+
+The vehicles keep their speed (a unicycle at constant speed, like every law here): the law takes
+the direction of ORCA's velocity as the heading to fly and commands ``u = W(theta - phi) / dt``,
+the rate that reaches it in one step, within the turn-rate limit. Where ORCA would slow down the
+vehicle flies on at its speed, which is where ORCA's guarantee is lost on these vehicles; when
+ORCA's velocity is (numerically) zero the heading is kept.
+
+Reference: J. van den Berg, S. J. Guy, M. Lin and D. Manocha, "Reciprocal n-body collision
+avoidance", Robotics Research (ISRR 2009), Springer Tracts in Advanced Robotics 70, 2011, 3-19;
+RVO2 library https://gamma.cs.unc.edu/RVO2/, Python bindings https://github.com/hanruihua/pyrvo.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavdaa.geometry.angles import wrap_angle
+from uavdaa.geometry.polygon import distance_kernel
+from uavdaa.guidance.base import Command, DecisionRecord, LawBase, OwnState, Perception, law_config, require_positive
+
+
+def _pyrvo():
+    try:
+        import pyrvo
+    except ImportError:  # pragma: no cover - exercised only without the extra
+        raise ImportError("the 'orca' law needs pyrvo: pip install 'uavdaa[orca]'") from None
+    return pyrvo
+
+
+class ORCARecord(DecisionRecord):
+    """An ORCA decision: ``status`` 'clear' (ORCA keeps the preferred velocity) or 'resolving';
+    ``target`` the heading of ORCA's velocity (rad), ``orca_speed`` its magnitude (m/s), and
+    ``neighbours`` the intruders handed to RVO2."""
+
+    __slots__ = ("target", "orca_speed", "neighbours")
+
+    def __init__(self, time, heading_rate, status, target, orca_speed, neighbours, defining_object=None):
+        DecisionRecord.__init__(self, time, heading_rate, status, None, defining_object)
+        self.target = target
+        self.orca_speed = orca_speed
+        self.neighbours = neighbours
+
+    def extra(self) -> dict:
+        return {"target": float(self.target), "orca_speed": float(self.orca_speed), "neighbours": list(self.neighbours)}
+
+
+@law_config
+class ORCA(LawBase):
+    """ORCA through RVO2 (``pyrvo``), heading-only at constant speed.
+
+    Parameters (keyword-only)
+    -------------------------
+    R0 : float
+        Separation (m); every agent's radius is R0 / 2.
+    recognition_range_intruder : float
+        RVO2's neighbour distance (m), the paper's R_RC,i, 250.
+    time_horizon : float
+        ORCA's time horizon for other agents (s), 10.
+    time_horizon_obstacles : float
+        ORCA's time horizon for obstacles (s), 5.
+    max_neighbors : int
+        RVO2's maximum number of neighbours, 20.
+    dt : float
+        Decision period (s): RVO2's time step, and the time the commanded turn takes.
+    turn_rate_limit : float or None
+        |u| <= r_max (rad/s); None for none.
+    capture_radius : float
+        Waypoint capture radius (m): inside it the preferred velocity is zero.
+
+    Examples
+    --------
+    >>> ORCA(R0=50.0).time_horizon
+    10.0
+    """
+
+    name = "orca"
+    R0: float = 50.0
+    recognition_range_intruder: float = 250.0
+    time_horizon: float = 10.0
+    time_horizon_obstacles: float = 5.0
+    max_neighbors: int = 20
+    dt: float = 0.1
+    turn_rate_limit: float | None = None
+    capture_radius: float = 5.0
+
+    def validate(self):
+        super().validate()
+        p = self.params
+        require_positive(p, ("R0", "recognition_range_intruder", "time_horizon", "time_horizon_obstacles", "dt"))
+        m = p["max_neighbors"]
+        if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+            raise ValueError(f"max_neighbors: must be a positive integer, got {m!r}")
+
+    def prepare(self):
+        _pyrvo()
+
+    def command(self, own: OwnState, world: Perception, memory=None) -> Command:
+        """Heading rate (rad/s) towards the heading of ORCA's velocity, with its `ORCARecord`."""
+        pyrvo = _pyrvo()
+        p = self.params
+        rc, r = p["recognition_range_intruder"], 0.5 * p["R0"]
+        V = float(own.speed)
+        sim = pyrvo.RVOSimulator()
+        sim.set_time_step(p["dt"])
+        # RVO2 computes in single precision: the own ship sits at the origin of its frame
+        o = np.asarray(own.position, dtype=float)
+        x, y = 0.0, 0.0
+        vel = (V * math.cos(own.heading), V * math.sin(own.heading))
+        args = (rc, p["max_neighbors"], p["time_horizon"], p["time_horizon_obstacles"], r)
+        sim.add_agent((x, y), *args, V, vel)
+        g = own.goal - own.position
+        dg = math.hypot(g[0], g[1])
+        pref = (V * g[0] / dg, V * g[1] / dg) if dg > p["capture_radius"] else (0.0, 0.0)
+        sim.set_agent_pref_velocity(0, pref)
+        ids = world.intruder_ids
+        near = []
+        rel = world.intruder_positions - own.position
+        for q in np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < rc):
+            pos = world.intruder_positions[q] - o
+            v = world.intruder_velocities[q]
+            v = (0.0, 0.0) if not np.all(np.isfinite(v)) else (float(v[0]), float(v[1]))
+            a = sim.add_agent((float(pos[0]), float(pos[1])), *args, max(V, math.hypot(*v)), v)
+            sim.set_agent_pref_velocity(a, v)
+            near.append(ids[q] if q < len(ids) else f"intruder {q}")
+        poly = world.polygons
+        added = False
+        for j in range(len(poly)):
+            lo, hi = poly.offsets[j], poly.offsets[j + 1]
+            d, _, _ = distance_kernel(o[0], o[1], poly.x[lo:hi], poly.y[lo:hi])
+            if d < max(poly.recognition_range[j], rc):
+                verts = [(float(a - o[0]), float(b - o[1])) for a, b in zip(poly.x[lo:hi], poly.y[lo:hi])]
+                if _signed_area(verts) < 0:
+                    verts = verts[::-1]  # RVO2 wants counter-clockwise obstacles
+                sim.add_obstacle(verts)
+                added = True
+        if added:
+            sim.process_obstacles()
+        sim.do_step()
+        nv = sim.get_agent_velocity(0).to_tuple()
+        s = math.hypot(nv[0], nv[1])
+        target = math.atan2(nv[1], nv[0]) if s > 1e-6 else own.heading
+        u = float(wrap_angle(target - own.heading)) / p["dt"]
+        u = self.clamp(u)
+        resolving = math.hypot(nv[0] - pref[0], nv[1] - pref[1]) > 1e-3 * max(V, 1.0)
+        record = ORCARecord(own.time, u, "resolving" if resolving else "clear", target, s, tuple(near))
+        return Command(u, record, None)
+
+
+def _signed_area(verts) -> float:
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(verts, verts[1:] + verts[:1]))
+
+
+__all__ = ["ORCA", "ORCARecord"]

@@ -1,0 +1,176 @@
+"""Cooperative DGC: intent prediction against a brute-force walk, the conformance monitor, the
+priority and reciprocal rules on hand-built decisions, and head-on flights judged by geometry."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from uavdaa.guidance.base import OwnState, Perception
+from uavdaa.guidance.dgc_coop import (
+    COOPERATIVE,
+    GIVE_WAY,
+    NONCONFORMING,
+    NOT_SHARING,
+    STALE,
+    DGCCoop,
+)
+from uavdaa.guidance.intent import IntentRows, IntentView, predict_along_plan
+from uavdaa.scenario.io import load_scenario
+from uavdaa.sim import simulate
+
+
+def _walk(start, speed, plan, elapsed, h=1e-3):
+    """Brute force: fly the polyline in small steps of time h."""
+    p = np.array(start, dtype=float)
+    wps = [np.array(w) for w in plan]
+    k = 0
+    t = 0.0
+    while t < elapsed - 1e-12 and k < len(wps):
+        step = speed * min(h, elapsed - t)
+        while step > 0 and k < len(wps):
+            d = wps[k] - p
+            L = math.hypot(*d)
+            if L <= step:
+                p = wps[k].copy()
+                step -= L
+                k += 1
+            else:
+                p = p + d / L * step
+                step = 0
+        t += h
+    return p, k >= len(wps)
+
+
+point = st.tuples(st.floats(-500, 500), st.floats(-500, 500))
+
+
+@settings(max_examples=40, deadline=None)
+@given(start=point, plan=st.lists(point, min_size=1, max_size=3), speed=st.floats(1.0, 30.0),
+       elapsed=st.floats(0.0, 60.0))
+def test_prediction_along_the_plan_is_the_walk(start, plan, speed, elapsed):
+    M = 3
+    arr = np.full((1, M, 2), np.nan)
+    arr[0, :len(plan)] = plan
+    pos, vel, done = predict_along_plan(np.array([start]), np.array([speed]), arr, np.array([elapsed]))
+    ref, ref_done = _walk(start, speed, plan, elapsed)
+    np.testing.assert_allclose(pos[0], ref, atol=speed * 2e-3 + 1e-6)
+    total = sum(math.dist(a, b) for a, b in zip([start] + plan[:-1], plan))
+    if abs(speed * elapsed - total) > 1e-3:  # away from the arrival instant
+        assert bool(done[0]) == (speed * elapsed > total)
+        assert math.isclose(float(np.hypot(*vel[0])), 0.0 if done[0] else speed, abs_tol=1e-9)
+
+
+def _view(n, *, own_rank=1, shares=True, age=0.0, pos=None, speed=14.0, goal=None, resolving=False, side=0,
+          aim=np.nan, defining=None, rank=0):
+    pos = np.zeros((n, 2)) if pos is None else np.asarray(pos, float).reshape(n, 2)
+    goal = np.zeros((n, 2)) if goal is None else np.asarray(goal, float).reshape(n, 2)
+    rows = IntentRows(shares=np.full(n, shares), age=np.full(n, float(age)), position=pos, speed=np.full(n, speed),
+                      plan=goal[:, None, :], resolving=np.full(n, resolving), side=np.full(n, side),
+                      aim=np.full(n, float(aim)), defining=(defining,) * n, rank=np.full(n, rank))
+    return IntentView.from_rows(rows, own_id="own", own_rank=own_rank, time=10.0)
+
+
+def _head_on(intents, *, measured=(200.0, 0.0)):
+    own = OwnState(position=np.zeros(2), heading=0.0, speed=14.0, goal=np.array([1000.0, 0.0]))
+    world = Perception(intruder_positions=np.array([measured]), intruder_velocities=np.array([[-14.0, 0.0]]),
+                       intruder_sigma=np.array([50.0]), intruder_ids=("other",), intents=intents)
+    return own, world
+
+
+def test_monitor_cooperative_stale_nonconforming_and_not_sharing():
+    law = DGCCoop()
+    goal = [[-1000.0, 0.0]]
+    cases = [
+        (_view(1, pos=[[200.0, 0.0]], goal=goal), COOPERATIVE),
+        (_view(1, pos=[[200.0, 0.0]], goal=goal, age=law.stale_after + 0.1), STALE),
+        # its intent puts it 300 m off the measured track
+        (_view(1, pos=[[200.0, 300.0]], goal=[[-1000.0, 300.0]]), NONCONFORMING),
+        (_view(1, pos=[[200.0, 0.0]], goal=goal, shares=False), NOT_SHARING),
+    ]
+    for view, want in cases:
+        own, world = _head_on(view)
+        treatment, keep, pos, vel, sig = law.treat(own, world)
+        assert treatment == {"other": want}
+        if want == COOPERATIVE:
+            assert sig[0] == law.intent_sigma and np.allclose(vel[0], [-14.0, 0.0])
+        else:
+            assert sig[0] == 50.0  # the paper's non-cooperative intruder, the sensor's sigma
+
+
+def test_stand_on_vehicle_leaves_a_give_way_intruder_whose_resolution_clears_it():
+    law = DGCCoop()
+    # a lower-priority intruder (rank 2 > own rank 1) 200 m ahead resolving to its right: its aimed
+    # heading leaves our track; we keep ours
+    aim = math.pi + 0.6
+    own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[200.0, 0.0]], goal=[[-1000.0, 0.0]], resolving=True,
+                                side=-1, aim=aim, defining="own"))
+    c = law.command(own, world)
+    assert c.record.treatment == {"other": GIVE_WAY}
+    assert c.record.status == "clear"
+    # the same intruder on a conflicting plan within the horizon: we act
+    own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[60.0, 0.0]], goal=[[-1000.0, 0.0]]),
+                          measured=(60.0, 0.0))
+    c = law.command(own, world)
+    assert c.record.treatment == {"other": COOPERATIVE}
+    assert c.record.status == "resolving"
+
+
+@pytest.mark.parametrize("their_side", [1, -1])
+def test_give_way_vehicle_takes_the_stand_on_sense_of_rotation(their_side):
+    law = DGCCoop()
+    # a higher-priority intruder (rank 0) resolving against us on side their_side, head-on at 150 m
+    own, world = _head_on(_view(1, own_rank=1, rank=0, pos=[[150.0, 1.0]], goal=[[-1000.0, 1.0]], resolving=True,
+                                side=their_side, aim=math.pi, defining="own"), measured=(150.0, 1.0))
+    c = law.command(own, world)
+    assert c.record.status == "resolving"
+    assert {"left": 1, "right": -1}[c.record.side] == their_side
+    plain = DGCCoop().command(own, _head_on(None, measured=(150.0, 1.0))[1])
+    if plain.record.side != c.record.side:
+        assert c.record.reciprocal == "other"
+
+
+def _coop_head_on(law, **over):
+    ov = [f"vehicles.{i}.{k}" for i in range(2) for k in ("cooperative=true", f"guidance={law}", "sees=all")]
+    ov += [f"parameters.{k}={v}" for k, v in over.items()]
+    return load_scenario("head-on", overrides=ov)
+
+
+@pytest.mark.parametrize("law", ["dgc-coop", "orca"])
+def test_head_on_pair_resolves_and_passes_on_opposite_sides(law):
+    """Two vehicles of one law head-on: both arrive, the fleet minimum holds 0.98 R0, and at the
+    closest approach they are on opposite sides of the line between the starts (no mirroring: a
+    mirrored pair turns the same way in the world and meets again)."""
+    sc = _coop_head_on(law)
+    res = simulate(sc, seed=0, laws={1: law})
+    m = res.metrics()
+    assert m["fleet_arrived"]
+    assert m["fleet_min_separation_vehicles_m"] >= 0.98 * sc.parameters.R0
+    d = np.hypot(*(res.positions[:, 0] - res.positions[:, 1]).T)
+    k = int(np.nanargmin(d))
+    dx = res.positions[k, 1] - res.positions[k, 0]
+    assert abs(dx[1]) > 0.9 * sc.parameters.R0  # passing abeam, not through
+
+
+def test_reciprocal_rule_never_mirrors_in_flight():
+    """Both flying dgc-coop with degraded intent: whenever both resolve against each other, they turn
+    with the same sense in their own frames (opposite senses in the world would be a mirror)."""
+    from uavdaa.sim.engine import Simulation
+
+    sc = _coop_head_on("dgc-coop", **{"intent.loss": 0.2, "intent.latency_s": 1.0})
+    # the stand-on ownship checks the give-way intruder over a long horizon, so both resolve
+    stand_on = DGCCoop.from_parameters(sc.parameters, give_way_horizon=1000.0)
+    sim = Simulation(sc, seed=3, laws={0: stand_on, 1: "dgc-coop"})
+    both = 0
+    while not sim.done:
+        worlds = sim.perceive()
+        cmds = [sim.laws[i].command(sim.own_state(i), worlds[i], sim.memory[i]) if sim.active[i] else None
+                for i in range(2)]
+        if all(c is not None and c.record.status == "resolving" for c in cmds) and \
+                cmds[0].record.defining_object == "intruder" and cmds[1].record.defining_object == "ownship":
+            both += 1
+            assert cmds[0].record.side == cmds[1].record.side
+        sim.step()
+    assert both > 0
+    assert sim.metrics()["fleet_arrived"]

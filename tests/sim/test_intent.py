@@ -1,0 +1,120 @@
+"""Intent sharing, departures and the utm:DENSITY built-in in the step loop; the fleet stepper's refusals."""
+import math
+
+import numpy as np
+import pytest
+
+from uavdaa.scenario.builtin import utm
+from uavdaa.scenario.io import load_scenario
+from uavdaa.scenario.model import scenario_from_dict
+from uavdaa.sim import simulate
+from uavdaa.sim.engine import Simulation
+from uavdaa.sim.fleet import fleet_unsupported
+from uavdaa.sim.intent import IntentNetwork
+
+
+def _coop(spec="head-on", law="dgc", **params):
+    ov = [f"vehicles.{i}.{k}" for i in range(2) for k in ("cooperative=true", f"guidance={law}", "sees=all")]
+    ov += [f"parameters.intent.{k}={v}" for k, v in params.items()]
+    return load_scenario(spec, overrides=ov)
+
+
+def test_a_law_that_ignores_intent_flies_bit_identically_with_sharing_and_loss():
+    # the loss draws have their own stream: the sensor noise, hence the flight, is the same
+    plain = load_scenario("head-on", overrides=["vehicles.1.guidance=dgc", "vehicles.1.sees=all"])
+    a = simulate(plain, seed=4)
+    b = simulate(_coop(loss=0.5, latency_s=0.7), seed=4)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.commands, b.commands)
+
+
+def test_scenario_without_the_new_keys_reads_back_unchanged():
+    d = load_scenario("head-on").to_dict()
+    assert "intent" not in d["parameters"]
+    assert all("cooperative" not in v and "departure" not in v for v in d["vehicles"])
+    sc = _coop(loss=0.2)
+    d2 = sc.to_dict()
+    assert d2["parameters"]["intent"]["loss"] == 0.2 and d2["vehicles"][0]["cooperative"] is True
+    assert scenario_from_dict(d2).parameters.intent == sc.parameters.intent
+
+
+@pytest.mark.parametrize("bad, where", [
+    ("parameters.intent.loss=1.5", "parameters.intent.loss"),
+    ("parameters.intent.rate_hz=0", "parameters.intent.rate_hz"),
+    ("vehicles.1.cooperative=3", "vehicles[1].cooperative"),
+    ("vehicles.0.departure=5", "vehicles[0].departure"),
+    ("vehicles.1.departure=-1", "vehicles[1].departure"),
+])
+def test_bad_intent_and_departure_fields_are_named(bad, where):
+    from uavdaa.scenario.model import ScenarioError
+
+    with pytest.raises(ScenarioError, match=where.replace("[", r"\[").replace("]", r"\]")):
+        load_scenario("head-on", overrides=[bad])
+
+
+def test_network_rate_latency_and_loss():
+    sc = _coop(rate_hz=2.0, latency_s=0.35, loss=0.0)
+    net = IntentNetwork(sc, seed=0)
+    assert (net.period, net.delay) == (5, 4)  # 0.5 s at dt 0.1; 0.35 s rounded up to 4 steps
+    pos = np.array([[0.0, 0.0], [100.0, 0.0]])
+    res = [(False, None, math.nan, None)] * 2
+    for k in range(4):
+        net.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+        assert np.isinf(net.view(0, [1], k * 0.1).take([0]).age[0])  # broadcast at 0, due at step 4
+    net.tick(4, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+    v = net.view(0, [1], 0.4).take([0])
+    assert math.isclose(v.age[0], 0.4) and v.shares[0] and np.allclose(v.position[0], [100.0, 0.0])
+    # loss: the share of receptions lost is the loss probability (binomial, 5 sigma)
+    lossy = IntentNetwork(_coop(loss=0.3), seed=1)
+    for k in range(0, 20000, lossy.period):
+        lossy.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+    n = lossy.broadcasts  # each broadcast has one receiver here
+    assert abs(lossy.lost / n - 0.3) < 5 * math.sqrt(0.3 * 0.7 / n)
+
+
+def test_fleet_stepper_refuses_cooperative_and_departures_by_name():
+    assert "cooperative" in fleet_unsupported(_coop())
+    dep = load_scenario("head-on", overrides=["vehicles.1.departure=10"])
+    assert "departure" in fleet_unsupported(dep)
+    assert simulate(_coop(), engine="auto", record_decisions=False).engine == "step"
+
+
+def test_a_vehicle_is_in_the_air_from_its_departure_to_its_arrival():
+    sc = load_scenario("crossing", overrides=["vehicles.1.departure=12.5", "vehicles.1.sees=all"])
+    sim = Simulation(sc, seed=0)
+    seen = []
+    while not sim.done:
+        seen.append(bool(sim.active[1]))
+        sim.step()
+    first = seen.index(True)
+    assert first == 125  # activated at the end of the step that reaches t = 12.5 s
+    v = sc.vehicles[1]
+    straight = (math.dist(v.start, v.goal) - sc.parameters.capture_radius) / v.speed
+    assert sim.arrived_at[1] - 12.5 == pytest.approx(straight, abs=0.2)  # flies straight: nothing in its way
+
+
+def test_utm_is_deterministic_and_holds_its_density():
+    a, b = utm(4.0, seed=3, window=60.0, side=2000.0), utm(4.0, seed=3, window=60.0, side=2000.0)
+    assert a == b
+    assert a != utm(4.0, seed=4, window=60.0, side=2000.0)
+    sc = scenario_from_dict(a)
+    dep = np.array([v.departure for v in sc.vehicles])
+    assert np.all(np.diff(dep) >= 0) and dep.max() <= 60.0
+    assert int((dep == 0).sum()) == round(4.0 * 4.0)  # in the air at t = 0: density x area
+    starts = np.array([v.start for v in sc.vehicles])[dep == 0]
+    d = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))
+    assert d[np.triu_indices(len(starts), 1)].min() >= 2 * sc.parameters.R0
+    assert np.all(np.abs(np.array([v.goal for v in sc.vehicles])) <= 1000.0)
+    sim = Simulation(sc, seed=0, record_decisions=False)
+    assert int(sim.active.sum()) == 16
+
+
+def test_utm_name_and_options():
+    sc = load_scenario("utm:2,size=2,window=30,zones=none,seed=5")
+    assert sc.name == "utm-2-2km-seed5" and not sc.obstacles
+    from uavdaa.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="bad option"):
+        load_scenario("utm:2,colour=red")
+    with pytest.raises(ValidationError, match="DENSITY"):
+        load_scenario("utm:dense")
