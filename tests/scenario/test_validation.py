@@ -64,6 +64,8 @@ def test_builtins_are_valid_and_listed():
     for n in names:
         if n == "ring:N":
             n = "ring:4"
+        if n == "utm:DENSITY":
+            n = "utm:1,size=2,window=30"
         sc = load_scenario(n)
         assert sc.vehicles
     assert "paper" in names and "fleet9" in names
