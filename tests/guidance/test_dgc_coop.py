@@ -174,3 +174,25 @@ def test_reciprocal_rule_never_mirrors_in_flight():
         sim.step()
     assert both > 0
     assert sim.metrics()["fleet_arrived"]
+
+
+def test_compiled_treatment_predicts_as_predict_intent():
+    """The law's compiled prediction (treat_kernel) against the NumPy reference predict_intent."""
+    from uavdaa.guidance.intent import T_COOPERATIVE, predict_intent, treat_kernel
+
+    rng = np.random.default_rng(11)
+    n = 200
+    rows = IntentRows(shares=np.ones(n, bool), age=rng.uniform(0, 2.5, n), position=rng.uniform(-300, 300, (n, 2)),
+                      speed=rng.uniform(5, 25, n), plan=rng.uniform(-300, 300, (n, 1, 2)),
+                      resolving=rng.random(n) < 0.4, side=np.zeros(n, int), aim=rng.uniform(-math.pi, math.pi, n),
+                      defining=(None,) * n, rank=np.zeros(n, int))
+    view = IntentView.from_rows(rows, own_id="own", own_rank=1, time=10.0)
+    ref_pos, ref_vel, arrived = predict_intent(rows, 5.0)
+    out_p, out_v = np.empty((n, 2)), np.empty((n, 2))
+    code = treat_kernel(np.arange(n), ref_pos, 10.0, view.shares, view.held_stamp, view.held_slot, view.stamp,
+                        view.position, view.speed, view.resolving, view.aim, view.plan, view.rank, 1, 0.0, 0.0, 14.0,
+                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v)
+    ok = code == T_COOPERATIVE
+    assert ok.sum() > n // 2 and np.array_equal(~ok, arrived)
+    np.testing.assert_allclose(out_p[ok], ref_pos[ok], atol=1e-9)
+    np.testing.assert_allclose(out_v[ok], ref_vel[ok], atol=1e-9)

@@ -185,7 +185,7 @@ def dense_markdown(summary: dict) -> str:
                      f"{r['arrival_rate']:.3f} | {_f(r['mean_delay_s'])} | {_f(r['compute_per_step_ms'], 2)} |")
     c = summary["command"]
     lines += ["", f"Seed {c['seed']}; utm options '{c['utm_options']}'; ring time limit "
-                  f"{c['ring_time_limit'] or 'the scenario''s'}; wall time {summary['wall_time_s']:.0f} s."]
+                  f"{c['ring_time_limit'] or 'as the scenario'}; wall time {summary['wall_time_s']:.0f} s."]
     lines += [f"Note: {n}" for n in summary["notes"]]
     return "\n".join(lines) + "\n"
 

@@ -102,10 +102,14 @@ def _parse_part(name: str):
     suffix = next((x for x in (RESULT_SUFFIX, REFERENCE_SUFFIX) if name.endswith(x)), None)
     if not name.startswith("part-") or suffix is None:
         return None
-    parts = name[len("part-"):-len(suffix)].rsplit("-", 3)
-    if len(parts) != 4 or not parts[3].isdigit():
+    # the hash (12 hex digits) anchors the split: campaign and method names may hold '-' ('dgc-coop')
+    m = _PART.match(name[len("part-"):-len(suffix)])
+    if m is None:
         return None
-    return parts[0], parts[1], parts[2], int(parts[3])
+    return m["campaign"], m["hash"], m["method"], int(m["run"])
+
+
+_PART = re.compile(r"^(?P<campaign>.+)-(?P<hash>[0-9a-f]{12})-(?P<method>.+)-(?P<run>\d+)$")
 
 
 def safe_name(text: str) -> str:

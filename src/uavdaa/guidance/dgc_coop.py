@@ -22,13 +22,14 @@ of it. Per intruder, per decision:
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import ClassVar
 
 import numpy as np
 
 from uavdaa.guidance.base import Command, law_config, require_positive
 from uavdaa.guidance.dgc import DGC, DGCRecord
-from uavdaa.guidance.intent import SIDE_CODES, predict_intent
+from uavdaa.guidance.intent import SIDE_CODES, T_COOPERATIVE, T_GIVE_WAY, treat_kernel
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -71,14 +72,6 @@ def _as_coop_record(rec: DGCRecord, treatment, reciprocal) -> DGCCoopRecord:
     out.treatment = treatment
     out.reciprocal = reciprocal
     return out
-
-
-def _cpa_within(rx, ry, wx, wy, horizon):
-    """Distance of closest approach of relative tracks r + w t over t in [0, horizon] (m)."""
-    w2 = wx * wx + wy * wy
-    t = np.where(w2 > 0, -(rx * wx + ry * wy) / np.where(w2 > 0, w2, 1.0), 0.0)
-    t = np.clip(t, 0.0, horizon)
-    return np.hypot(rx + wx * t, ry + wy * t)
 
 
 @law_config
@@ -150,31 +143,25 @@ class DGCCoop(DGC):
         iv = world.intents
         if iv is None or near.size == 0:
             return {ids[q]: NOT_SHARING for q in near}, keep, pos, vel, sig
-        rows = iv.take(near)
-        ipos, ivel, arrived = predict_intent(rows, p["capture_radius"])
-        off = np.hypot(*(ipos - pos[near]).T)
-        fresh = rows.age <= p["stale_after"]
-        t = np.full(near.size, COOPERATIVE, dtype=object)
-        t[~np.isfinite(rows.age)] = NO_INTENT
-        t[np.isfinite(rows.age) & ~fresh] = STALE
-        t[fresh & arrived] = ARRIVED
-        t[fresh & ~arrived & ~(off <= p["conformance_bound"])] = NONCONFORMING
-        t[~rows.shares] = NOT_SHARING
-        coop = t == COOPERATIVE
+        ipos = np.empty((near.size, 2))
+        ivel = np.empty((near.size, 2))
+        code = treat_kernel(iv.others[near], pos[near], float(iv.time), iv.shares, iv.held_stamp, iv.held_slot,
+                            iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan, iv.rank, iv.own_rank,
+                            float(own.position[0]), float(own.position[1]), own.speed * math.cos(own.heading),
+                            own.speed * math.sin(own.heading), p["stale_after"], p["conformance_bound"],
+                            p["capture_radius"], p["R0"], p["give_way_horizon"], ipos, ivel)
+        coop = code == T_COOPERATIVE
         c = near[coop]
         pos[c] = ipos[coop]
         vel[c] = ivel[coop]
         sig[c] = p["intent_sigma"]
-        # responsibility: a lower-priority cooperative intruder whose intent clears us gives way
-        lower = coop & (rows.rank > iv.own_rank)
-        if lower.any():
-            r = pos[near] - own.position
-            w = vel[near] - own.speed * np.array([np.cos(own.heading), np.sin(own.heading)])
-            cpa = _cpa_within(r[:, 0], r[:, 1], w[:, 0], w[:, 1], p["give_way_horizon"])
-            clears = lower & (cpa > p["R0"])
-            t[clears] = GIVE_WAY
-            keep[near[clears]] = False
-        return {ids[q]: str(x) for q, x in zip(near, t)}, keep, pos, vel, sig
+        gw = code == T_GIVE_WAY
+        if gw.any():
+            g = near[gw]
+            pos[g] = ipos[gw]
+            vel[g] = ivel[gw]
+            keep[g] = False
+        return {ids[q]: TREATMENTS[x] for q, x in zip(near, code)}, keep, pos, vel, sig
 
     def command(self, own, world, memory=None) -> Command:
         """Heading rate (rad/s) with its `DGCCoopRecord`; memory as `DGC`'s."""

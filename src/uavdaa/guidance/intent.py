@@ -6,8 +6,10 @@ DGC", states the model and the guarantee.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 SIDE_CODES = {"left": 1, "right": -1, None: 0}
@@ -189,3 +191,94 @@ def _last_waypoint(plan):
     ok = ~np.isnan(plan[:, :, 0])
     idx = np.where(ok.any(axis=1), plan.shape[1] - 1 - np.argmax(ok[:, ::-1], axis=1), 0)
     return plan[np.arange(plan.shape[0]), idx]
+
+
+# treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
+T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED = range(7)
+
+
+@numba.njit(cache=True)
+def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
+                 own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
+                 out_vel):
+    """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
+
+    ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
+    the intent-predicted positions and velocities of the cooperative ones into ``out_pos`` /
+    ``out_vel`` and returns the (k,) treatment codes (T_*).
+    """
+    k = v.shape[0]
+    code = np.empty(k, dtype=np.int64)
+    for r in range(k):
+        j = v[r]
+        if not shares[j]:
+            code[r] = T_NOT_SHARING
+            continue
+        st = held_stamp[j]
+        q = held_slot[j]
+        if not (st > -np.inf) or stamp[j, q] != st:
+            code[r] = T_NO_INTENT
+            continue
+        age = time - st
+        if age > stale_after:
+            code[r] = T_STALE
+            continue
+        px = position[j, q, 0]
+        py = position[j, q, 1]
+        s = speed[j, q]
+        arrived = False
+        if resolving[j, q] and aim[j, q] == aim[j, q]:
+            vx = s * math.cos(aim[j, q])
+            vy = s * math.sin(aim[j, q])
+            px += vx * age
+            py += vy * age
+        else:
+            left = s * age
+            vx = 0.0
+            vy = 0.0
+            done = True
+            lx = px
+            ly = py
+            for m in range(plan.shape[1]):
+                wx = plan[j, m, 0]
+                wy = plan[j, m, 1]
+                if wx != wx:
+                    break
+                lx = wx
+                ly = wy
+                dx = wx - px
+                dy = wy - py
+                L = math.hypot(dx, dy)
+                if left < L:
+                    px += dx / L * left
+                    py += dy / L * left
+                    vx = dx / L * s
+                    vy = dy / L * s
+                    done = False
+                    break
+                px = wx
+                py = wy
+                left -= L
+            arrived = done or math.hypot(lx - px, ly - py) <= capture_radius
+        if arrived:
+            code[r] = T_ARRIVED
+            continue
+        if not (math.hypot(px - meas[r, 0], py - meas[r, 1]) <= bound):
+            code[r] = T_NONCONFORMING
+            continue
+        code[r] = T_COOPERATIVE
+        out_pos[r, 0] = px
+        out_pos[r, 1] = py
+        out_vel[r, 0] = vx
+        out_vel[r, 1] = vy
+        if rank[j] > own_rank:
+            rx = px - own_x
+            ry = py - own_y
+            wx = vx - own_vx
+            wy = vy - own_vy
+            w2 = wx * wx + wy * wy
+            t = -(rx * wx + ry * wy) / w2 if w2 > 0.0 else 0.0
+            t = min(max(t, 0.0), horizon)
+            if math.hypot(rx + wx * t, ry + wy * t) > R0:
+                code[r] = T_GIVE_WAY
+    return code
