@@ -188,11 +188,12 @@ def test_compiled_treatment_predicts_as_predict_intent():
                       defining=(None,) * n, rank=np.zeros(n, int))
     view = IntentView.from_rows(rows, own_id="own", own_rank=1, time=10.0)
     ref_pos, ref_vel, arrived = predict_intent(rows, 5.0)
-    out_p, out_v = np.empty((n, 2)), np.empty((n, 2))
+    out_p, out_v, out_a = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
     code = treat_kernel(np.arange(n), ref_pos, 10.0, view.shares, view.held_stamp, view.held_slot, view.stamp,
                         view.position, view.speed, view.resolving, view.aim, view.plan, view.rank, 1, 0.0, 0.0, 14.0,
-                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v)
+                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a)
     ok = code == T_COOPERATIVE
     assert ok.sum() > n // 2 and np.array_equal(~ok, arrived)
     np.testing.assert_allclose(out_p[ok], ref_pos[ok], atol=1e-9)
     np.testing.assert_allclose(out_v[ok], ref_vel[ok], atol=1e-9)
+    np.testing.assert_allclose(out_a, rows.age, atol=1e-9)

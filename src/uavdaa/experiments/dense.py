@@ -50,11 +50,12 @@ def _pairs_within(pos, idx, radius):
 
 
 def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | None = None,
-              time_limit: float | None = None) -> dict:
+              time_limit: float | None = None, law_params: dict | None = None) -> dict:
     """Fly scenario ``spec`` with every guided vehicle on ``law``; the row of figures (see the module notes).
 
     ``overrides`` are ``--set`` strings applied after the fleet's; ``time_limit`` (s) caps the flight
-    (a partial run: arrivals and delays then count the flights that arrived by then).
+    (a partial run: arrivals and delays then count the flights that arrived by then);
+    ``law_params`` are keyword parameters of the law for every vehicle.
     """
     from uavdaa.cli.run import fleet_override_list
     from uavdaa.scenario.io import load_scenario
@@ -65,7 +66,8 @@ def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | 
         ov.append(f"parameters.time_limit={float(time_limit)}")
     sc = load_scenario(spec, overrides=ov)
     p = sc.parameters
-    sim = Simulation(sc, seed=seed, record_decisions=False)
+    sim = Simulation(sc, seed=seed, record_decisions=False,
+                     fleet_law_overrides={law: dict(law_params)} if law_params else None)
     los, nmac = set(), set()
     n_los = n_nmac = 0
     air_time = 0.0

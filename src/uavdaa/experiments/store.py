@@ -102,11 +102,15 @@ def _parse_part(name: str):
     suffix = next((x for x in (RESULT_SUFFIX, REFERENCE_SUFFIX) if name.endswith(x)), None)
     if not name.startswith("part-") or suffix is None:
         return None
-    # the hash (12 hex digits) anchors the split: campaign and method names may hold '-' ('dgc-coop')
-    m = _PART.match(name[len("part-"):-len(suffix)])
-    if m is None:
+    body = name[len("part-"):-len(suffix)]
+    # a configuration hash (12 hex digits) anchors the split, so a method may hold '-' ('dgc-coop')
+    m = _PART.match(body)
+    if m is not None:
+        return m["campaign"], m["hash"], m["method"], int(m["run"])
+    parts = body.rsplit("-", 3)
+    if len(parts) != 4 or not parts[3].isdigit():
         return None
-    return m["campaign"], m["hash"], m["method"], int(m["run"])
+    return parts[0], parts[1], parts[2], int(parts[3])
 
 
 _PART = re.compile(r"^(?P<campaign>.+)-(?P<hash>[0-9a-f]{12})-(?P<method>.+)-(?P<run>\d+)$")

@@ -89,6 +89,10 @@ class DGCCoop(DGC):
         filtered error and lag (with the paper's sigma of 50 m, about 11 m and V tau = 14 m).
     stale_after : float
         Age (s) beyond which an intruder's latest intent no longer counts.
+    intent_sigma_growth : float
+        Growth (m/s) of that standard deviation with the age of the message: an intent ``a`` s old
+        counts ``intent_sigma + intent_sigma_growth * a`` (a turn its sender has not announced yet
+        moves it off its intent by up to V a |dpsi|).
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
@@ -104,6 +108,7 @@ class DGCCoop(DGC):
     shares_intent: ClassVar[bool] = True  # `uavdaa run --fleet dgc-coop` makes its vehicles cooperative
     intent_sigma: float = 3.0
     conformance_bound: float = 100.0
+    intent_sigma_growth: float = 0.0
     stale_after: float = 3.0
     give_way_horizon: float = 6.0
 
@@ -111,9 +116,10 @@ class DGCCoop(DGC):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
-        v = p["intent_sigma"]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
-            raise ValueError(f"intent_sigma: must be a non-negative number, got {v!r}")
+        for key in ("intent_sigma", "intent_sigma_growth"):
+            v = p[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
+                raise ValueError(f"{key}: must be a non-negative number, got {v!r}")
 
     def prepare(self):
         super().prepare()
@@ -145,16 +151,17 @@ class DGCCoop(DGC):
             return {ids[q]: NOT_SHARING for q in near}, keep, pos, vel, sig
         ipos = np.empty((near.size, 2))
         ivel = np.empty((near.size, 2))
+        age = np.zeros(near.size)
         code = treat_kernel(iv.others[near], pos[near], float(iv.time), iv.shares, iv.held_stamp, iv.held_slot,
                             iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan, iv.rank, iv.own_rank,
                             float(own.position[0]), float(own.position[1]), own.speed * math.cos(own.heading),
                             own.speed * math.sin(own.heading), p["stale_after"], p["conformance_bound"],
-                            p["capture_radius"], p["R0"], p["give_way_horizon"], ipos, ivel)
+                            p["capture_radius"], p["R0"], p["give_way_horizon"], ipos, ivel, age)
         coop = code == T_COOPERATIVE
         c = near[coop]
         pos[c] = ipos[coop]
         vel[c] = ivel[coop]
-        sig[c] = p["intent_sigma"]
+        sig[c] = p["intent_sigma"] + p["intent_sigma_growth"] * age[coop]
         gw = code == T_GIVE_WAY
         if gw.any():
             g = near[gw]

@@ -200,12 +200,12 @@ T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING,
 @numba.njit(cache=True)
 def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
                  own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
-                 out_vel):
+                 out_vel, out_age):
     """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
 
     ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
     the intent-predicted positions and velocities of the cooperative ones into ``out_pos`` /
-    ``out_vel`` and returns the (k,) treatment codes (T_*).
+    ``out_vel``, the messages' ages (s) into ``out_age``, and returns the (k,) treatment codes (T_*).
     """
     k = v.shape[0]
     code = np.empty(k, dtype=np.int64)
@@ -220,6 +220,7 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
             code[r] = T_NO_INTENT
             continue
         age = time - st
+        out_age[r] = age
         if age > stale_after:
             code[r] = T_STALE
             continue
