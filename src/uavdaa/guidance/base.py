@@ -84,6 +84,9 @@ class Perception:
     In a 3-D scenario ``intruder_altitudes`` (N,) (m), ``intruder_vertical_speeds`` (N,) (m/s) and
     ``intruder_sigma_z`` (N,), the standard deviation of each altitude estimate (m); None in 2-D.
     ``polygons`` are then the zones whose vertical limits the vehicle's altitude band meets.
+    ``intents`` is the intent the
+    intruders broadcast (a `uavdaa.guidance.intent.IntentView`, aligned with ``intruder_ids``) when
+    the vehicle is cooperative, else None; laws that do not read it fly as without it.
     """
 
     polygons: PolygonSet = EMPTY_POLYGONS
@@ -96,6 +99,7 @@ class Perception:
     intruder_altitudes: np.ndarray | None = None
     intruder_vertical_speeds: np.ndarray | None = None
     intruder_sigma_z: np.ndarray | None = None
+    intents: Any = None
 
 
 class Command:

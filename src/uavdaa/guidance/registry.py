@@ -22,11 +22,13 @@ ENTRY_POINT_GROUP = "uavdaa.guidance"
 # name -> (module, class); modules are imported on first use
 BUILTIN_LAWS = {
     "dgc": ("uavdaa.guidance.dgc", "DGC"),
+    "dgc-coop": ("uavdaa.guidance.dgc_coop", "DGCCoop"),
     "straight": ("uavdaa.guidance.straight", "Straight"),
     "apf": ("uavdaa.guidance.apf", "APF"),
     "pso": ("uavdaa.guidance.pso", "PSO"),
     "vo": ("uavdaa.guidance.vo", "VelocityObstacle"),
     "mvp": ("uavdaa.guidance.mvp", "MVP"),
+    "orca": ("uavdaa.guidance.orca", "ORCA"),
 }
 # the vehicle that flies a recorded track; not a law
 SCRIPTED = "scripted"

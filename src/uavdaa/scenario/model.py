@@ -52,6 +52,19 @@ class SensorParams:
         return max(0.01, 0.002 * self.sigma) / dt
 
 
+@dataclass(frozen=True)
+class IntentParams:
+    """How cooperative vehicles share intent (``parameters.intent``; docs/scenario-format.md).
+
+    ``rate_hz`` broadcasts per second, ``latency_s`` delay from broadcast to reception (s),
+    ``loss`` the probability that one receiver misses one broadcast (independent draws).
+    """
+
+    rate_hz: float = 1.0
+    latency_s: float = 0.0
+    loss: float = 0.0
+
+
 def default_nmac_radius(R0: float, separation: str | None) -> float:
     """The NMAC radius when none is given: 500 ft under the manned-aircraft presets (well_clear, nmac, do365,
     do365-noncoop), else R0 / 2 (m)."""
@@ -85,6 +98,7 @@ class Parameters:
     altitude: float | None = None
     sensor: SensorParams = field(default_factory=SensorParams)
     wind: Wind | None = None  # None: calm (uavdaa.scenario.flight)
+    intent: IntentParams = field(default_factory=IntentParams)
     h0: float | None = None
     altitude_reference: str | None = None
     lookahead_time: float | None = None
@@ -168,6 +182,8 @@ class Vehicle:
     def target_altitude(self) -> float:
         """The altitude the vehicle flies to (m): ``goal_altitude_m``, else its start altitude."""
         return float(self.goal_altitude) if self.goal_altitude is not None else self.start_altitude
+    cooperative: bool = False  # broadcasts its intent (parameters.intent) and reads the others'
+    departure: float = 0.0  # s: enters the airspace at this time (0: at the start)
 
 
 @dataclass(frozen=True)
@@ -298,10 +314,19 @@ def _sensor(d, path):
     )
 
 
+def _intent(d, path):
+    _check_keys(d, path, ("rate_hz", "latency_s", "loss"))
+    return IntentParams(
+        rate_hz=_number(d.get("rate_hz", 1.0), f"{path}.rate_hz", positive=True, maximum=1e3, minimum_positive=1e-6),
+        latency_s=_number(d.get("latency_s", 0.0), f"{path}.latency_s", nonneg=True, maximum=1e4),
+        loss=_probability(d.get("loss", 0.0), f"{path}.loss"),
+    )
+
+
 def _parameters(d, path="parameters"):
     allowed = ("R0", "separation", "nmac_radius", "dt", "K", "recognition_range_intruder",
                "recognition_range_obstacle_factor", "capture_radius", "time_limit", "turn_rate_limit",
-               "side_rule", "altitude", "sensor", "wind", "h0", "altitude_reference", "lookahead_time")
+               "side_rule", "altitude", "sensor", "wind", "h0", "altitude_reference", "lookahead_time", "intent")
     _check_keys(d, path, allowed)
     sep = _string(d.get("separation"), f"{path}.separation", tuple(SEPARATION_PRESETS), allow_none=True)
     R0 = d.get("R0")
@@ -325,6 +350,7 @@ def _parameters(d, path="parameters"):
         altitude_reference=_string(d.get("altitude_reference"), f"{path}.altitude_reference", allow_none=True),
         lookahead_time=_number(d.get("lookahead_time"), f"{path}.lookahead_time", positive=True, allow_none=True,
                                maximum=1e5),
+        intent=_intent(d.get("intent", {}), f"{path}.intent"),
     )
     if p.dt > p.time_limit:
         _fail(f"{path}.dt", f"step {p.dt} s is longer than the time limit {p.time_limit} s")
@@ -428,7 +454,7 @@ def _vertical_speed(v, path):
 
 def _vehicle(d, path):
     allowed = ("id", "start", "goal", "speed", "heading_deg", "guidance", "sees", "trajectory", "dynamics",
-               "altitude_m", "goal_altitude_m", "vertical_speed")
+               "altitude_m", "goal_altitude_m", "vertical_speed", "cooperative", "departure")
     _check_keys(d, path, allowed, required=("id",))
     vid = _string(d["id"], f"{path}.id")
     guidance = _string(d.get("guidance", "dgc"), f"{path}.guidance")
@@ -466,11 +492,20 @@ def _vehicle(d, path):
         if alt is not None and traj.z is not None:
             _fail(f"{path}.altitude_m", "given with trajectory.z (the track's first z is its start altitude)")
     climb, descent = _vertical_speed(d.get("vertical_speed"), f"{path}.vertical_speed")
+    coop = d.get("cooperative", False)
+    if not isinstance(coop, bool):
+        _fail(f"{path}.cooperative", f"expected true or false, got {coop!r}")
+    departure = _number(d.get("departure", 0.0), f"{path}.departure", nonneg=True, maximum=1e7)
+    if departure > 0 and traj is not None:
+        _fail(f"{path}.departure", "a scripted vehicle enters at its trajectory's first time, not at a departure")
+    if coop and traj is not None:
+        _fail(f"{path}.cooperative", "a scripted vehicle flies a recorded track and shares no intent")
     return Vehicle(
         id=vid, start=start, goal=goal, speed=speed, guidance=guidance,
         sees=_string(d.get("sees", "all"), f"{path}.sees", SEES),
         heading=math.radians(hd) if hd is not None else None, trajectory=traj, dynamics=dyn,
-        altitude=alt, goal_altitude=goal_alt, climb_rate=climb, descent_rate=descent,
+        altitude=alt, goal_altitude=goal_alt, climb_rate=climb, descent_rate=descent, cooperative=coop,
+        departure=departure,
     )
 
 
@@ -533,6 +568,8 @@ def _scenario_from_dict(d):
         ids.add(v.id)
     if vehicles[0].guidance == "scripted":
         _fail("vehicles[0].guidance", "the ownship cannot be scripted")
+    if vehicles[0].departure > 0:
+        _fail("vehicles[0].departure", "the ownship is in the air at the start (its metrics are timed from 0)")
     # starts and goals inside obstacles
     for i, v in enumerate(vehicles):
         for key, pt in (("start", v.start), ("goal", v.goal)):
@@ -575,6 +612,8 @@ def scenario_to_dict(s: Scenario) -> dict:
         params["altitude_reference"] = p.altitude_reference
     if p.lookahead_time is not None:
         params["lookahead_time"] = p.lookahead_time
+    if p.intent != IntentParams():  # written only when set, so a scenario without it reads back unchanged
+        params["intent"] = dict(rate_hz=p.intent.rate_hz, latency_s=p.intent.latency_s, loss=p.intent.loss)
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}
@@ -606,6 +645,10 @@ def scenario_to_dict(s: Scenario) -> dict:
                 vd["vertical_speed"] = {"climb": v.climb_rate, "descent": v.descent_rate}
         if v.altitude is not None:
             vd["altitude_m"] = v.altitude
+        if v.cooperative:
+            vd["cooperative"] = True
+        if v.departure > 0:
+            vd["departure"] = v.departure
         vehicles.append(vd)
     d = {"format": FORMAT, "name": s.name}
     if s.about:

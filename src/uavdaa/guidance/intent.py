@@ -1,0 +1,285 @@
+"""What a cooperative vehicle knows of the others' intent, and where that intent puts them now.
+
+Pure data and NumPy: the simulated network that carries the broadcasts is `uavdaa.sim.intent`;
+the law that reads them is `uavdaa.guidance.dgc_coop.DGCCoop`. docs/algorithm.md, "Cooperative
+DGC", states the model and the guarantee.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+SIDE_CODES = {"left": 1, "right": -1, None: 0}
+
+
+@dataclass(frozen=True)
+class IntentRows:
+    """The latest intent held of some intruders (one row each).
+
+    ``shares`` flags the intruders that broadcast intent at all (cooperative vehicles); ``age``
+    (s) is the time since the stamp of the latest message received from each (inf: none held). A
+    message carries the sender's ``position`` (N, 2) m and ``speed`` (m/s) at its stamp, its
+    remaining flight plan ``plan`` (N, M, 2) m (waypoints in order, NaN rows after the last),
+    whether it was ``resolving`` a conflict, then its committed ``side`` (+1 left, -1 right, 0
+    none), ``aim`` (rad, the heading it steered to) and ``defining`` (id of the object it resolved
+    against, or None), and the sender's priority ``rank`` (lower flies first).
+    """
+
+    shares: np.ndarray
+    age: np.ndarray
+    position: np.ndarray
+    speed: np.ndarray
+    plan: np.ndarray
+    resolving: np.ndarray
+    side: np.ndarray
+    aim: np.ndarray
+    defining: tuple
+    rank: np.ndarray
+
+
+@dataclass(frozen=True)
+class IntentView:
+    """What one receiver holds of every vehicle's intent at one decision: message tables, read lazily.
+
+    ``others`` (N,) are the table rows of the perceived intruders, in the order of
+    ``Perception.intruder_ids``; a law reads the rows it needs with `take`, so a decision that
+    looks at a few near intruders does not pay for the whole fleet. Tables over the V vehicles:
+    ``shares`` (V,) cooperative flags, ``held_stamp`` (V,) the stamp of the latest message this
+    receiver got from each (-inf: none) and ``held_slot`` (V,) where it is in the senders' message
+    buffers ``stamp`` (V, K), ``position`` (V, K, 2), ``speed``, ``resolving``, ``side``, ``aim``,
+    ``defining`` (V, K); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time``
+    (s) is the decision's; ``own_id``, ``own_rank`` the receiver's. A held message whose buffer
+    slot has since been overwritten is no longer held.
+    """
+
+    own_id: str
+    own_rank: int
+    time: float
+    others: np.ndarray
+    shares: np.ndarray
+    held_stamp: np.ndarray
+    held_slot: np.ndarray
+    stamp: np.ndarray
+    position: np.ndarray
+    speed: np.ndarray
+    resolving: np.ndarray
+    side: np.ndarray
+    aim: np.ndarray
+    defining: np.ndarray
+    plan: np.ndarray
+    rank: np.ndarray
+
+    def shares_intent(self) -> np.ndarray:
+        """(N,) whether each perceived intruder is cooperative."""
+        return self.shares[self.others]
+
+    def take(self, q) -> IntentRows:
+        """The intent held of perceived intruders ``q`` (indices into ``others``)."""
+        v = self.others[np.asarray(q, dtype=np.int64)]
+        stamp = self.held_stamp[v]
+        slot = self.held_slot[v]
+        held = np.isfinite(stamp) & (self.stamp[v, slot] == stamp)
+        return IntentRows(
+            shares=self.shares[v], age=np.where(held, self.time - stamp, np.inf),
+            position=np.where(held[:, None], self.position[v, slot], np.nan),
+            speed=np.where(held, self.speed[v, slot], 0.0), plan=self.plan[v],
+            resolving=held & self.resolving[v, slot], side=np.where(held, self.side[v, slot], 0),
+            aim=np.where(held, self.aim[v, slot], np.nan),
+            defining=tuple(d if h else None for d, h in zip(self.defining[v, slot], held)), rank=self.rank[v])
+
+    @classmethod
+    def from_rows(cls, rows: IntentRows, *, own_id: str, own_rank: int, time: float = 0.0) -> "IntentView":
+        """A view holding exactly ``rows`` (one message each, stamped ``time - age``): for tests and tools."""
+        n = rows.age.shape[0]
+        held = np.isfinite(rows.age)
+        stamp = np.where(held, time - np.where(held, rows.age, 0.0), -np.inf)
+        one = lambda a: np.asarray(a)[:, None]  # noqa: E731 - one buffer slot per sender
+        return cls(own_id=own_id, own_rank=int(own_rank), time=float(time), others=np.arange(n),
+                   shares=np.asarray(rows.shares, dtype=bool), held_stamp=stamp, held_slot=np.zeros(n, dtype=np.int64),
+                   stamp=one(np.where(held, stamp, np.nan)), position=np.asarray(rows.position, float)[:, None, :],
+                   speed=one(rows.speed), resolving=one(rows.resolving), side=one(rows.side), aim=one(rows.aim),
+                   defining=one(np.array(rows.defining, dtype=object)), plan=np.asarray(rows.plan, float),
+                   rank=np.asarray(rows.rank))
+
+
+def predict_along_plan(position, speed, plan, elapsed):
+    """Where a vehicle flying its plan is ``elapsed`` seconds later, and its velocity there.
+
+    The plan is piecewise straight: from ``position`` to each waypoint of ``plan`` in turn at
+    ``speed``; the vehicle stops at the last waypoint (it has arrived and leaves the airspace).
+
+    Parameters
+    ----------
+    position : (N, 2) array
+        Positions at the stamp (m).
+    speed : (N,) array
+        Speeds (m/s).
+    plan : (N, M, 2) array
+        Waypoints (m); rows of NaN after a plan's last waypoint.
+    elapsed : (N,) array
+        Time flown since the stamp (s), non-negative.
+
+    Returns
+    -------
+    pos : (N, 2) array
+        Predicted positions (m).
+    vel : (N, 2) array
+        Predicted velocities (m/s); zero once the plan is flown.
+    done : (N,) bool array
+        Whether the plan is flown (the vehicle has arrived).
+
+    Examples
+    --------
+    >>> p, v, d = predict_along_plan(np.zeros((1, 2)), np.array([10.0]), np.array([[[100.0, 0.0], [100.0, 100.0]]]),
+    ...                              np.array([15.0]))
+    >>> p.round(6).tolist(), v.round(6).tolist(), d.tolist()
+    ([[100.0, 50.0]], [[0.0, 10.0]], [False])
+    """
+    position = np.asarray(position, dtype=float)
+    plan = np.asarray(plan, dtype=float)
+    n = position.shape[0]
+    pos = position.copy()
+    vel = np.zeros((n, 2))
+    left = np.asarray(speed, dtype=float) * np.asarray(elapsed, dtype=float)  # distance still to fly (m)
+    done = np.ones(n, dtype=bool)
+    speed = np.asarray(speed, dtype=float)
+    for m in range(plan.shape[1]):
+        wp = plan[:, m]
+        valid = ~np.isnan(wp[:, 0]) & done  # `done` here: no earlier leg still being flown
+        d = wp - pos
+        L = np.hypot(d[:, 0], d[:, 1])
+        unit = np.divide(d, L[:, None], out=np.zeros_like(d), where=L[:, None] > 0)
+        on_leg = valid & (left < L)
+        passed = valid & ~on_leg
+        pos = np.where(on_leg[:, None], pos + unit * left[:, None], np.where(passed[:, None], wp, pos))
+        vel = np.where(on_leg[:, None], unit * speed[:, None], vel)
+        left = np.where(passed, left - L, np.where(on_leg, 0.0, left))
+        done = done & ~on_leg
+    return pos, vel, done
+
+
+def predict_intent(view: IntentRows, capture_radius: float = 0.0):
+    """Each intruder's position and velocity now, predicted along its latest intent.
+
+    A sender that was resolving is predicted straight along its aimed heading at its speed; one
+    that was not, along its remaining plan (`predict_along_plan`) from its position at the stamp,
+    over the message's age. Rows without a message are NaN.
+
+    Returns ``(pos, vel, arrived)``: (N, 2) m, (N, 2) m/s and (N,) bool (its plan flown to within
+    ``capture_radius`` of the last waypoint: by its intent it has left the airspace).
+    """
+    age = np.where(np.isfinite(view.age), view.age, np.nan)
+    pos, vel, done = predict_along_plan(view.position, view.speed, view.plan, np.nan_to_num(age))
+    aim_v = view.speed[:, None] * np.stack([np.cos(view.aim), np.sin(view.aim)], axis=1)
+    res = view.resolving & np.isfinite(view.aim)
+    pos = np.where(res[:, None], view.position + aim_v * np.nan_to_num(age)[:, None], pos)
+    vel = np.where(res[:, None], aim_v, vel)
+    last = _last_waypoint(view.plan)
+    d_last = np.hypot(*(last - pos).T)
+    arrived = ~res & (done | (d_last <= capture_radius))
+    none = ~np.isfinite(view.age)
+    pos[none] = np.nan
+    vel[none] = np.nan
+    return pos, vel, arrived & ~none
+
+
+def _last_waypoint(plan):
+    """(N, 2) last non-NaN waypoint of each plan."""
+    ok = ~np.isnan(plan[:, :, 0])
+    idx = np.where(ok.any(axis=1), plan.shape[1] - 1 - np.argmax(ok[:, ::-1], axis=1), 0)
+    return plan[np.arange(plan.shape[0]), idx]
+
+
+# treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
+T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED = range(7)
+
+
+@numba.njit(cache=True)
+def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
+                 own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
+                 out_vel, out_age):
+    """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
+
+    ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
+    the intent-predicted positions and velocities of the cooperative ones into ``out_pos`` /
+    ``out_vel``, the messages' ages (s) into ``out_age``, and returns the (k,) treatment codes (T_*).
+    """
+    k = v.shape[0]
+    code = np.empty(k, dtype=np.int64)
+    for r in range(k):
+        j = v[r]
+        if not shares[j]:
+            code[r] = T_NOT_SHARING
+            continue
+        st = held_stamp[j]
+        q = held_slot[j]
+        if not (st > -np.inf) or stamp[j, q] != st:
+            code[r] = T_NO_INTENT
+            continue
+        age = time - st
+        out_age[r] = age
+        if age > stale_after:
+            code[r] = T_STALE
+            continue
+        px = position[j, q, 0]
+        py = position[j, q, 1]
+        s = speed[j, q]
+        arrived = False
+        if resolving[j, q] and aim[j, q] == aim[j, q]:
+            vx = s * math.cos(aim[j, q])
+            vy = s * math.sin(aim[j, q])
+            px += vx * age
+            py += vy * age
+        else:
+            left = s * age
+            vx = 0.0
+            vy = 0.0
+            done = True
+            lx = px
+            ly = py
+            for m in range(plan.shape[1]):
+                wx = plan[j, m, 0]
+                wy = plan[j, m, 1]
+                if wx != wx:
+                    break
+                lx = wx
+                ly = wy
+                dx = wx - px
+                dy = wy - py
+                L = math.hypot(dx, dy)
+                if left < L:
+                    px += dx / L * left
+                    py += dy / L * left
+                    vx = dx / L * s
+                    vy = dy / L * s
+                    done = False
+                    break
+                px = wx
+                py = wy
+                left -= L
+            arrived = done or math.hypot(lx - px, ly - py) <= capture_radius
+        if arrived:
+            code[r] = T_ARRIVED
+            continue
+        if not (math.hypot(px - meas[r, 0], py - meas[r, 1]) <= bound):
+            code[r] = T_NONCONFORMING
+            continue
+        code[r] = T_COOPERATIVE
+        out_pos[r, 0] = px
+        out_pos[r, 1] = py
+        out_vel[r, 0] = vx
+        out_vel[r, 1] = vy
+        if rank[j] > own_rank:
+            rx = px - own_x
+            ry = py - own_y
+            wx = vx - own_vx
+            wy = vy - own_vy
+            w2 = wx * wx + wy * wy
+            t = -(rx * wx + ry * wy) / w2 if w2 > 0.0 else 0.0
+            t = min(max(t, 0.0), horizon)
+            if math.hypot(rx + wx * t, ry + wy * t) > R0:
+                code[r] = T_GIVE_WAY
+    return code
