@@ -63,13 +63,14 @@ for _layer, _allowed in ALLOWED.items():
     if _layer != "errors":
         _allowed.add("errors")
 # The only third-party imports of the maths layer (plus the standard library's pure modules).
-MATHS_THIRD_PARTY = {"numpy", "scipy", "numba", "shapely"}  # shapely: GEOS geometry, no I/O
+# shapely: GEOS geometry, no I/O; pyrvo: the RVO2 library's ORCA (C++), no I/O, for the ORCA baseline only
+MATHS_THIRD_PARTY = {"numpy", "scipy", "numba", "shapely", "pyrvo"}
 PURE_STDLIB = {"math", "cmath", "dataclasses", "typing", "__future__", "importlib", "functools", "itertools",
                "collections", "warnings", "enum", "abc", "time", "operator", "types", "contextlib"}
 FORBIDDEN_CALLS = {"open", "print", "input", "eval", "exec"}
 # Third-party packages only these modules may import.
 ONLY_IN = {"dask": ("uavdaa.experiments.dask_executor",), "distributed": ("uavdaa.experiments.dask_executor",),
-           "matplotlib": ("uavdaa.viz.",)}
+           "matplotlib": ("uavdaa.viz.",), "pyrvo": ("uavdaa.guidance.orca",)}
 
 # (importing module, imported module): why it is still there. Each is being removed in the lead's
 # work on the simulator and the laws; remove its entry with it.

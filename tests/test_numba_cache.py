@@ -62,7 +62,7 @@ def test_editing_what_no_kernel_reads_keeps_the_key(tmp_path):
 
     def key():
         p = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=tmp_path,
-                           env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin", "NUMBA_DISABLE_JIT": "1"}, timeout=600)
+                           env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin"}, timeout=600)
         assert p.returncode == 0, p.stderr
         return p.stdout.strip()
 

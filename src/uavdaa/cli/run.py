@@ -31,15 +31,9 @@ def add_arguments(p):
 
 def fleet_override_list(spec, law) -> list:
     """The overrides of ``--fleet LAW`` for scenario ``spec`` (an unknown law: one line, exit 2)."""
-    from uavdaa.errors import as_validation_error
-    from uavdaa.guidance.registry import law_class
-    from uavdaa.scenario.combine import fleet_overrides
-    from uavdaa.scenario.io import scenario_source_dict
+    from uavdaa.scenario.io import fleet_override_list as overrides
 
-    with as_validation_error():
-        law_class(law)
-    d, _ = scenario_source_dict(spec)
-    return fleet_overrides(d, law)
+    return overrides(spec, law)
 
 
 def _fmt(x, unit=""):

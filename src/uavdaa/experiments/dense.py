@@ -57,7 +57,7 @@ def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | 
     (a partial run: arrivals and delays then count the flights that arrived by then);
     ``law_params`` are keyword parameters of the law for every vehicle.
     """
-    from uavdaa.cli.run import fleet_override_list
+    from uavdaa.scenario.io import fleet_override_list
     from uavdaa.scenario.io import load_scenario
     from uavdaa.sim.engine import Simulation
 

@@ -176,3 +176,16 @@ def write_scenario(scenario, path) -> None:
 
     d = scenario.to_dict() if isinstance(scenario, Scenario) else scenario
     atomic_write_text(path, json.dumps(d, indent=2) + "\n")
+
+
+def fleet_override_list(spec, law) -> list:
+    """The ``--set`` overrides that make every guided vehicle of scenario ``spec`` fly ``law``
+    (`uavdaa.scenario.combine.fleet_overrides`); an unknown law is a `ValidationError`."""
+    from uavdaa.errors import as_validation_error
+    from uavdaa.guidance.registry import law_class
+    from uavdaa.scenario.combine import fleet_overrides
+
+    with as_validation_error():
+        law_class(law)
+    d, _ = scenario_source_dict(spec)
+    return fleet_overrides(d, law)

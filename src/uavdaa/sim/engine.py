@@ -341,6 +341,15 @@ class Simulation:
         return res
 
 
+_STEPPERS = {}  # steppers built on Simulation in other modules, by kind (register_stepper)
+
+
+def register_stepper(kind: str, cls) -> None:
+    """Make ``cls`` (a `Simulation` subclass) the step loop `simulate` flies scenarios of ``kind`` with
+    ('3d': `uavdaa.sim.vertical.Simulation3D`, which registers itself), so this module need not import it."""
+    _STEPPERS[kind] = cls
+
+
 def simulate(scenario, *, method=None, laws=None, seed=0, rng=None, filter=None, law_overrides=None,
              fleet_law_overrides=None, record_decisions=True, progress=None, engine="step", sensing="auto"):
     """Fly a scenario and return a `SimResult`.
@@ -396,7 +405,7 @@ def simulate(scenario, *, method=None, laws=None, seed=0, rng=None, filter=None,
                                   progress=progress)
     cls = Simulation
     if sc.parameters.h0 is not None:
-        from uavdaa.sim.vertical import Simulation3D as cls
+        cls = _STEPPERS["3d"]  # uavdaa.sim.vertical.Simulation3D, registered when uavdaa.sim is imported
     sim = cls(sc, method=method, laws=laws, seed=seed, rng=rng, filter=filter, law_overrides=law_overrides,
               fleet_law_overrides=fleet_law_overrides, record_decisions=record_decisions)
     return sim.run(progress=progress)

@@ -26,7 +26,7 @@ import numpy as np
 
 from uavdaa.guidance.base import OwnState, PolygonSet
 from uavdaa.kinematics import altitude_capture_rate, vertical_step
-from uavdaa.sim.engine import Simulation
+from uavdaa.sim.engine import Simulation, register_stepper
 from uavdaa.sim.setup import zones_in_band
 
 VERTICAL_STREAM_KEY = 0x5A4C54  # spawn key of the altitude measurements' stream
@@ -220,3 +220,6 @@ class Simulation3D(Simulation):
         res.vertical_commands = self.wcmd_hist[:K].copy()
         res._metrics = self.metrics()
         return res
+
+
+register_stepper("3d", Simulation3D)
