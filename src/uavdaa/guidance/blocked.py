@@ -94,6 +94,12 @@ def blocked_headings(position, speed, *, polygons=(), intruders=(), R0=50.0, sig
         k = intruder_band(rx, ry, v[0], v[1], V, Rp, tmp_s, tmp_l)
         starts.extend(tmp_s[:k])
         lengths.extend(tmp_l[:k])
+    return _with_polygons(p, polygons, R0, starts, lengths)
+
+
+def _with_polygons(p, polygons, R0, starts, lengths):
+    """The union of the intruder arcs (``starts``, ``lengths``) and the polygons' blocked arcs seen from
+    ``p``, as the public (start, length) arcs."""
     for j, poly in enumerate(polygons):
         vert = np.asarray(poly, dtype=float)
         if vert.ndim != 2 or vert.shape[1] != 2 or len(vert) < 3 or not np.all(np.isfinite(vert)):
@@ -167,17 +173,7 @@ def blocked_headings_3d(position, speed, *, altitude, vertical_speed=0.0, intrud
         k = intruder_band_window(rx, ry, v[0], v[1], V, float(R0), ta, tb, tmp_s, tmp_l)
         starts.extend(tmp_s[:k])
         lengths.extend(tmp_l[:k])
-    for j, poly in enumerate(polygons):
-        vert = np.asarray(poly, dtype=float)
-        if vert.ndim != 2 or vert.shape[1] != 2 or len(vert) < 3 or not np.all(np.isfinite(vert)):
-            raise ValueError(f"polygons[{j}]: expected an (n >= 3, 2) array of finite vertices")
-        s, L, _, _, _, _ = polygon_band(p[0], p[1], np.ascontiguousarray(vert[:, 0]), np.ascontiguousarray(vert[:, 1]), float(R0))
-        starts.append(s)
-        lengths.append(L)
-    n = len(starts)
-    own = np.zeros(n, dtype=np.int64)
-    ms, ml, _, _ = union_kernel(np.array(starts, float), np.array(lengths, float), own, own, n)
-    return _to_public(ms, ml)
+    return _with_polygons(p, polygons, R0, starts, lengths)
 
 
 def in_conflict_3d(relative_position, relative_velocity, dz, dvz, R0, h0, lookahead=math.inf) -> bool:
