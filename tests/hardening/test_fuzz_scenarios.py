@@ -6,6 +6,7 @@ output file left behind.
 import copy
 import json
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -82,9 +83,22 @@ def mutations(draw):
     return f"{kind} {'.'.join(map(str, path))}", d
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(mutations())
 def test_mutated_scenarios_run_or_fail_cleanly(tmp_path, capsys, mutation):
+    _run_or_fail_cleanly(tmp_path, capsys, mutation)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(mutations())
+def test_many_mutated_scenarios_run_or_fail_cleanly(tmp_path, capsys, mutation):
+    _run_or_fail_cleanly(tmp_path, capsys, mutation)
+
+
+def _run_or_fail_cleanly(tmp_path, capsys, mutation):
+    """One mutated scenario through `uavdaa run --json --plot`: it flies, or fails in one line with exit 2
+    and no figure written."""
     label, d = mutation
     f = tmp_path / "s.json"
     f.write_text(json.dumps(d))
