@@ -3,7 +3,7 @@
 traffic JSON (``pandas.DataFrame.to_json`` of a ``traffic`` Flight/Traffic, often gzipped): records
 (``orient="records"``, as in the library's samples), or the ``"split"``, ``"columns"`` and ``"table"``
 orients. Columns used: ``timestamp``, ``icao24``, ``latitude``, ``longitude`` (deg), ``altitude`` (ft,
-barometric; ``geoaltitude`` when it is missing), ``groundspeed`` (kt), ``track`` (deg), ``callsign``; the
+barometric) and ``geoaltitude`` (ft, geometric), ``groundspeed`` (kt), ``track`` (deg), ``callsign``; the
 units are the traffic library's fixed conventions (its data have no units row). A numeric timestamp is
 seconds, milliseconds, microseconds or nanoseconds since the Unix epoch, told apart by magnitude as
 ``pandas.read_json`` does (1e9 s is 2001; the sample's are milliseconds); a string timestamp is ISO 8601
@@ -16,6 +16,13 @@ the sample time when given (else ``time``); repeated positions (same aircraft, s
 once; states without a position are skipped. Lines starting with ``#`` before the header are comments.
 
 Both give one :class:`~.tracks.Track` per ``icao24`` (``role="intruder"``), sorted by time.
+
+Altitude: without a choice (``altitude=None``), as before: the barometric altitude, the geometric one in a
+state that has no barometric one, not converted. With an `~.altitude.AltitudeChoice` (``uavdaa import
+--altitude baro|geometric``), the chosen altitude only, converted to the chosen reference
+(`~.altitude.convert_altitudes`: ISA with a QNH, the geoid undulation); a state without it takes the
+value interpolated in time between the aircraft's states that have it (held at the ends), and the
+track's ``alt_reference`` says the reference. A file without the chosen column is an error.
 """
 
 from __future__ import annotations
@@ -28,7 +35,10 @@ from datetime import datetime, timezone
 
 import numpy as np
 
+from uavdaa.errors import ValidationError
+
 from ._io import NO_DOC, inner_name, load_json, read_text
+from .altitude import AltitudeChoice, convert_altitudes
 from .errors import ImportFormatError
 from .tracks import Track
 
@@ -108,7 +118,24 @@ def _traffic_records(doc, path) -> list:
     raise ImportFormatError(path, "not traffic JSON (expected records with icao24, timestamp, latitude, longitude)")
 
 
-def _group(samples: dict, filename: str, notes: list) -> list[Track]:
+def _chosen_altitude(choice: AltitudeChoice, kept: list, t: np.ndarray, lonlat: np.ndarray, icao: str, path) -> tuple:
+    """(altitude per state in the chosen reference, notes) for one aircraft (gaps interpolated in time)."""
+    baro = np.array([r["baro"] for r in kept])
+    geo = np.array([r["geo"] for r in kept])
+    try:
+        alt, note = convert_altitudes(choice, baro, geo, lonlat[:, 0], lonlat[:, 1], who=f"aircraft {icao}")
+    except ValidationError as exc:
+        raise ImportFormatError(path, str(exc)) from None
+    notes = [note]
+    ok = np.isfinite(alt)
+    if not np.all(ok):
+        alt = np.interp(t, t[ok], alt[ok])
+        notes.append(f"aircraft {icao}: {_count(int((~ok).sum()), 'state')} without the chosen altitude take it "
+                     "interpolated in time")
+    return alt, notes
+
+
+def _group(samples: dict, filename: str, notes: list, choice: AltitudeChoice | None = None, path=None) -> list[Track]:
     """One Track per aircraft from ``{icao24: [sample dicts]}``, sorted by time, repeated times dropped."""
     kept_by_icao = {}
     duplicates = 0
@@ -126,30 +153,51 @@ def _group(samples: dict, filename: str, notes: list) -> list[Track]:
     for icao, kept in kept_by_icao.items():
         t = np.array([r["t"] for r in kept])
         lonlat = np.array([[r["lon"], r["lat"]] for r in kept])
-        alt = np.array([r["alt"] for r in kept])
+        track_notes = list(notes)
+        if choice is None:
+            alt = np.array([r["alt"] for r in kept])
+        else:
+            alt, more = _chosen_altitude(choice, kept, t, lonlat, icao, path if path is not None else filename)
+            track_notes += more
         gs = np.array([r["gs"] for r in kept])
         trk = np.radians(np.array([r["trk"] for r in kept]))
         velocity = np.column_stack([gs * np.sin(trk), gs * np.cos(trk)])
         if not np.any(np.isfinite(velocity)):
             velocity = None
         callsigns = sorted({r["callsign"] for r in kept if r["callsign"]})
-        track_notes = list(notes)
         if callsigns:
             track_notes.append(f"{icao} is callsign {', '.join(callsigns)}")
         tracks.append(Track(
             id=icao, t=t, lonlat=lonlat, alt=alt if np.any(np.isfinite(alt)) else None, velocity=velocity,
             role="intruder", source=filename, notes=tuple(track_notes),
+            alt_reference=None if choice is None else choice.scenario_reference,
         ))
     return tracks
 
 
-def read_traffic_json(path: str | os.PathLike, *, _doc=NO_DOC) -> list[Track]:
+def _check_altitude_columns(choice, has, names, path, **where) -> None:
+    """A file without the column of the altitude asked for (or, to estimate the QNH, the geometric one)."""
+    if choice is None:
+        return
+    needed = [names[0] if choice.source == "baro" else names[1]]
+    if choice.source == "baro" and choice.qnh == "estimate":
+        needed.append(names[1])
+    missing = [c for c in needed if not has(c)]
+    if missing:
+        raise ImportFormatError(path, f"no {' or '.join(map(repr, missing))} column, needed for the {choice.source} "
+                                "altitude" + (" with QNH 'estimate'" if len(needed) > 1 else ""), **where)
+
+
+def read_traffic_json(path: str | os.PathLike, *, altitude: AltitudeChoice | None = None, _doc=NO_DOC) -> list[Track]:
     """Read ADS-B data saved by the ``traffic`` library as JSON (gzipped or not).
 
     Parameters
     ----------
     path : str or os.PathLike
         E.g. the library's sample ``rega_zh.json.gz``.
+    altitude : AltitudeChoice, optional
+        Which altitude to keep and its conversion (see the module notes); default the barometric
+        ``altitude`` (``geoaltitude`` in a record without it), unconverted.
 
     Returns
     -------
@@ -187,24 +235,25 @@ def read_traffic_json(path: str | os.PathLike, *, _doc=NO_DOC) -> list[Track]:
             raise ImportFormatError(path, f"position lat {lat:g}, lon {lon:g} is out of range", where=where)
         t, unit = _epoch_seconds(record["timestamp"], path, where)
         units.add(unit)
-        alt = _number_or_nan(record.get("altitude"))
-        if not math.isfinite(alt):
-            alt = _number_or_nan(record.get("geoaltitude"))
+        baro = _number_or_nan(record.get("altitude")) * _FT
+        geo = _number_or_nan(record.get("geoaltitude")) * _FT
         samples.setdefault(icao.strip(), []).append({
-            "t": t, "lon": lon, "lat": lat, "alt": alt * _FT,
+            "t": t, "lon": lon, "lat": lat, "alt": baro if math.isfinite(baro) else geo, "baro": baro, "geo": geo,
             "gs": _number_or_nan(record.get("groundspeed")) * _KT,
             "trk": _number_or_nan(record.get("track")),
             "callsign": str(record.get("callsign") or "").strip(),
         })
     if not samples:
         raise ImportFormatError(path, "no records with a position")
+    keys = set().union(*(r.keys() for r in records if isinstance(r, dict)))
+    _check_altitude_columns(altitude, keys.__contains__, ("altitude", "geoaltitude"), path)
     notes = [
         f"{filename}: traffic-library JSON, {len(records)} records (units by the library's conventions: altitude ft, "
         f"groundspeed kt, track deg; timestamps {'/'.join(sorted(units))} since the Unix epoch)"
     ]
     if skipped:
         notes.append(f"{filename}: {_count(skipped, 'record')} without a position skipped")
-    return _group(samples, filename, notes)
+    return _group(samples, filename, notes, altitude, path)
 
 
 _OPENSKY_REQUIRED = ("time", "icao24", "lat", "lon")
@@ -214,7 +263,7 @@ def _bool(text: str) -> bool:
     return text.strip().lower() in ("true", "1", "t", "yes")
 
 
-def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
+def read_opensky_csv(path: str | os.PathLike, *, altitude: AltitudeChoice | None = None) -> list[Track]:
     """Read OpenSky Network state vectors saved as CSV.
 
     Parameters
@@ -222,6 +271,9 @@ def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
     path : str or os.PathLike
         A CSV with OpenSky's ``states`` header (at least ``time, icao24, lat, lon``; ``velocity`` m/s and
         ``heading`` deg give the velocity, ``baroaltitude`` / ``geoaltitude`` m the altitude).
+    altitude : AltitudeChoice, optional
+        Which altitude to keep and its conversion (see the module notes); default ``baroaltitude``
+        (``geoaltitude`` in a state without it), unconverted.
 
     Returns
     -------
@@ -250,6 +302,7 @@ def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
     if missing:
         raise ImportFormatError(path, f"header has no {', '.join(missing)} column (OpenSky states CSV expected)", line=start + 1)
     col = {name: i for i, name in enumerate(header)}
+    _check_altitude_columns(altitude, col.__contains__, ("baroaltitude", "geoaltitude"), path, line=start + 1)
     samples: dict[str, list] = {}
     skipped = 0
     on_ground = 0
@@ -296,13 +349,13 @@ def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
             raise ImportFormatError(path, f"position lat {lat:g}, lon {lon:g} is out of range", line=lineno)
         t = number("time", required=True)
         t_pos = number("lastposupdate")
-        alt = number("baroaltitude")
-        if not math.isfinite(alt):
-            alt = number("geoaltitude")
+        baro = number("baroaltitude")
+        geo = number("geoaltitude")
         if "onground" in col and _bool(row[col["onground"]]):
             on_ground += 1
         samples.setdefault(icao, []).append({
-            "t": t_pos if math.isfinite(t_pos) else t, "lon": lon, "lat": lat, "alt": alt,
+            "t": t_pos if math.isfinite(t_pos) else t, "lon": lon, "lat": lat,
+            "alt": baro if math.isfinite(baro) else geo, "baro": baro, "geo": geo,
             "gs": number("velocity"), "trk": number("heading"),
             "callsign": row[col["callsign"]].strip() if "callsign" in col else "",
         })
@@ -316,4 +369,4 @@ def read_opensky_csv(path: str | os.PathLike) -> list[Track]:
         notes.append(f"{filename}: {_count(skipped, 'state')} without a position skipped")
     if on_ground:
         notes.append(f"{filename}: {_count(on_ground, 'state')} on the ground (kept)")
-    return _group(samples, filename, notes)
+    return _group(samples, filename, notes, altitude, path)

@@ -136,7 +136,8 @@ def import_file(path: str | os.PathLike, *, origin=None, fmt: str | None = None,
         ``"opensky_csv"``; default told from the extension and content (:func:`detect_format`).
     **options
         Passed on: ``chord_tolerance`` and ``strict`` (zone readers: a file off its standard's model
-        is an error rather than a `ZoneConformanceWarning`; other formats ignore ``strict``); ``name``, ``altitude``, ``speed``, ``margin``
+        is an error rather than a `ZoneConformanceWarning`; other formats ignore ``strict``); ``altitude_choice``
+        (an `~.altitude.AltitudeChoice`, ADS-B files only: which altitude and its reference); ``name``, ``altitude``, ``speed``, ``margin``
         (:func:`zones_to_scenario`); ``name``, ``separation``, ``recognition_range``
         (:func:`tracks_to_scenario`). An option the chosen path does not take is a TypeError.
 
@@ -166,6 +167,10 @@ def import_file(path: str | os.PathLike, *, origin=None, fmt: str | None = None,
         fmt = _ALIASES[key]
     zone_readers = {"geojson": read_geojson_zones, "ed269": read_ed269, "ed318": read_ed318}
     strict = options.pop("strict", False)
+    choice = options.pop("altitude_choice", None)
+    if choice is not None and fmt not in ("traffic_json", "opensky_csv"):
+        raise ValidationError(f"the altitude choice applies to ADS-B files (traffic JSON, OpenSky CSV), not to "
+                              f"this {_LABELS.get(fmt, fmt)} file")
     if fmt in zone_readers:
         reader_options = {k: options.pop(k) for k in ("chord_tolerance",) if k in options}
         reader_options["strict"] = strict
@@ -176,7 +181,7 @@ def import_file(path: str | os.PathLike, *, origin=None, fmt: str | None = None,
     elif fmt == "mitll":
         tracks = read_mitll(path)
     elif fmt == "traffic_json":
-        tracks = read_traffic_json(path, _doc=doc)
+        tracks = read_traffic_json(path, altitude=choice, _doc=doc)
     else:
-        tracks = read_opensky_csv(path)
+        tracks = read_opensky_csv(path, altitude=choice)
     return tracks_to_scenario(tracks, origin=origin, fmt_label=_LABELS[fmt], **options)

@@ -66,7 +66,10 @@ class Track:
     lonlat : ndarray, shape (N, 2), or None
         Position in degrees ``[lon, lat]`` (WGS84), for geodetic files. Exactly one of xy, lonlat is set.
     alt : ndarray, shape (N,), or None
-        Altitude (m) as recorded (barometric for ADS-B).
+        Altitude (m) as recorded (barometric for ADS-B), or as converted by the ADS-B readers.
+    alt_reference : str or None
+        The reference of ``alt`` when a reader converted it (``"AMSL"``, ``"WGS84"``); it becomes the
+        scenario's ``parameters.altitude_reference``. None: as recorded, reference unstated.
     velocity : ndarray, shape (N, 2), or None
         Ground velocity (m/s), east and north at the sample.
     sigma_xy : ndarray, shape (N, 2), or None
@@ -92,6 +95,7 @@ class Track:
     role: str = "intruder"
     source: str = ""
     notes: tuple = field(default=())
+    alt_reference: str | None = None
 
     def __post_init__(self) -> None:
         t = np.asarray(self.t, dtype=float)
@@ -436,6 +440,12 @@ def tracks_to_scenario(
     parameters: dict = {}
     if separation is not None:
         parameters["separation"] = separation
+    references = {tr.alt_reference for tr in tracks if tr.alt is not None}
+    if len(references) > 1:
+        raise ValidationError(f"tracks' altitudes have different references: {sorted(map(str, references))}")
+    reference = references.pop() if references else None
+    if reference is not None:
+        parameters["altitude_reference"] = reference
     parameters.update({
         "nmac_radius": NMAC_RADIUS,
         "dt": dt,
