@@ -147,6 +147,11 @@ class SimResult:
         needs (0.1 m, 1e-3 rad, 0.01 s), non-finite ones (a vehicle gone) become None, so a 100-s run
         is a few tens of kilobytes of JSON.
 
+        A 3-D run (``altitudes`` set) adds ``h0`` (m) and ``altitude_reference``, each frame's ``alt``
+        (every vehicle's altitude, m), each obstacle's ``lower`` / ``upper`` vertical limits (m, None
+        when open) and ``ref``, and to a DGC record its ``dimension``, ``vz`` (vertical-speed command,
+        m/s) and ``reason`` when the record has them. A 2-D run's replay is as before.
+
         Returns
         -------
         dict
@@ -162,6 +167,7 @@ class SimResult:
         if idx[-1] != last:
             idx = np.append(idx, last)
         recs = {round(float(r.time) / self.dt): r for r in self.records if isinstance(r, DGCRecord)}
+        three_d = self.altitudes is not None
         frames = []
         for k in idx:
             f = {
@@ -171,6 +177,8 @@ class SimResult:
                 "sig": [_rounded(v, 1) for v in self.estimate_sigma[k]],
                 "hdg": [_rounded(v, 3) for v in self.headings[k]],
             }
+            if three_d:
+                f["alt"] = [_rounded(v, 1) for v in self.altitudes[k]]
             r = recs.get(int(k))
             if r is not None:
                 rp = {}
@@ -183,8 +191,14 @@ class SimResult:
                     "arcs": [[_rounded(a, 3), _rounded(b, 3)] for a, b in r.arcs], "Rp": rp,
                     "theorems": list(r.theorems),
                 }
+                if three_d:
+                    for key, value in (("dimension", r.dimension), ("reason", r.reason)):
+                        if value is not None:
+                            f["dgc"][key] = value
+                    if r.vertical_speed is not None:
+                        f["dgc"]["vz"] = _rounded(r.vertical_speed, 2)
             frames.append(f)
-        return {
+        out = {
             "scenario": sc.name,
             "method": self.method,
             "seed": int(self.seed),
@@ -194,6 +208,14 @@ class SimResult:
             "obstacles": [{"name": o.name, "vertices": _rounded_rows(o.vertices, 1)} for o in sc.obstacles],
             "frames": frames,
         }
+        if three_d:
+            out["h0"] = float(sc.parameters.h0)
+            out["altitude_reference"] = sc.parameters.altitude_reference
+            for o, d in zip(sc.obstacles, out["obstacles"]):
+                d.update({"lower": None if o.lower_limit_m is None else _rounded(o.lower_limit_m, 1),
+                          "upper": None if o.upper_limit_m is None else _rounded(o.upper_limit_m, 1),
+                          "ref": o.vertical_reference})
+        return out
 
     def to_frame(self):
         """Long table (pandas DataFrame) of time, vehicle, x, y, heading, command."""

@@ -22,11 +22,49 @@ def draw_obstacles(ax, scenario, *, R0=None):
         ax.text(c[0], c[1], o.name, ha="center", va="center", fontsize=7, color="0.2", zorder=2)
 
 
+def draw_side_view(ax, data):
+    """The side view of a 3-D replay (`uavdaa.viz.replay.side_view_geometry`) on a matplotlib axis."""
+    from matplotlib.patches import Rectangle
+
+    from uavdaa.viz.replay import side_view_geometry
+
+    g = side_view_geometry(data)
+    (s0, s1), (z0, z1) = g["s_range"], g["z_range"]
+    h0 = g["h0"]
+    for a, b, lo, hi, every, name in g["boxes"]:
+        bottom = z0 if lo is None else max(lo, z0)
+        top = z1 if hi is None else min(hi, z1)
+        if top <= bottom:
+            continue
+        ax.add_patch(Rectangle((a, bottom), b - a, top - bottom, facecolor="0.75", edgecolor="0.3", lw=1,
+                               hatch="//" if every else None, alpha=0.7, zorder=1, gid="side-zone"))
+        ax.text(0.5 * (a + b), top, name, ha="center", va="top", fontsize=7, color="0.2", zorder=2, clip_on=True)
+    for i, segs in enumerate(g["paths"]):
+        for k, seg in enumerate(segs):
+            q = np.array(seg)
+            if i == 0 and h0 > 0:
+                ax.fill_between(q[:, 0], q[:, 1] - h0, q[:, 1] + h0, color="C0", alpha=0.12, lw=0, zorder=2,
+                                label=f"ownship \u00b1 h0 = {h0:g} m" if k == 0 else None)
+            ax.plot(q[:, 0], q[:, 1], color=f"C{i}", lw=2.0 if i == 0 else 1.2, zorder=3,
+                    label=(data["vehicles"][i]["id"] if k == 0 else None))
+    ax.set_xlim(s0, s1)
+    ax.set_ylim(z0, z1)
+    ax.set_xlabel("Distance along the ownship's route (m)")
+    ax.set_ylabel("Altitude (m" + (f", {g['reference']}" if g["reference"] else "") + ")")
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title("Side view (zones: vertical limits)")
+    return ax
+
+
 def plot_run(result, path=None, *, title=None, straight=True, svg=False):
     """Fig. 5 for a single run (trajectories, heading, distances) or Fig. 8 for a fleet.
 
     Fig. 5's panel (c) draws the ownship's signed distance to each obstacle and its distance to each
     other vehicle (the vehicle-vehicle distance, its closest approach marked), with R0 dashed.
+
+    A 3-D run (``result.altitudes`` set) gets a side view beside the plan view (`draw_side_view`):
+    altitude against distance along the ownship's route, the h0 band about the ownship and the zones'
+    vertical limits as boxes; the other panels follow it. A 2-D run is drawn as before.
 
     Returns the matplotlib Figure; writes it to ``path`` (PNG, SVG or PDF by extension) if given, and
     with ``svg=True`` an SVG copy beside a PNG, for papers.
@@ -36,10 +74,14 @@ def plot_run(result, path=None, *, title=None, straight=True, svg=False):
     n = len(sc.vehicles)
     fleet = n > 2 and all(g != "scripted" for g in result.guidance) and all(v.sees == "all" for v in sc.vehicles)
     R0 = sc.parameters.R0
+    three_d = result.altitudes is not None
     if fleet:
-        fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
+        fig, axes = plt.subplots(1, 2 + three_d, figsize=(12 + 5.5 * three_d, 5.2))
     else:
-        fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+        fig, axes = plt.subplots(1, 3 + three_d, figsize=(16 + 5.5 * three_d, 5))
+    if three_d:
+        draw_side_view(axes[1], result.replay_data(every=1))
+        axes = [axes[0], *axes[2:]]
     ax = axes[0]
     draw_obstacles(ax, sc)
     P = result.positions
