@@ -356,6 +356,7 @@ function buildPlayer(R) {
     labels[k] = sv('text', { 'font-size': 11, fill: c2, 'font-weight': 600 }, svg);
     labels[k].textContent = R.vehicles[k].id;
   }
+  var side = buildSideView(R);
   var slider = $('replay-slider');
   slider.min = 0; slider.max = F.length - 1; slider.step = 1; slider.value = 0;
   var WEDGE = 70, RAY = 120;
@@ -397,6 +398,7 @@ function buildPlayer(R) {
       var cx = X(p[0]), cy = Y(p[1]);
       markers[i].setAttribute('cx', cx.toFixed(2)); markers[i].setAttribute('cy', cy.toFixed(2));
       labels[i].setAttribute('x', (cx + 8).toFixed(1)); labels[i].setAttribute('y', (cy - 8).toFixed(1));
+      if (side) labels[i].textContent = R.vehicles[i].id + (f.alt && f.alt[i] !== null ? ' ' + f.alt[i].toFixed(0) + ' m' : '');
       var h = f.hdg[i];
       if (h !== null) {
         var e = pt(cx, cy, h, 16);
@@ -455,6 +457,12 @@ function buildPlayer(R) {
     kv('waypoint bearing', deg(d.theta_way));
     kv('heading', deg(f.hdg[0]));
     kv('blocked arcs', d.arcs.length ? d.arcs.map(function (a) { return '[' + deg(a[0]) + ', ' + deg(a[1]) + ']'; }).join(' ') : 'none', 'decision-arcs');
+    if (side) {
+      kv('altitude', f.alt && f.alt[0] !== null ? f.alt[0].toFixed(1) + ' m' : '\u2013', 'decision-altitude');
+      if (d.dimension !== undefined) kv('resolved in', d.dimension === null ? '\u2013' : d.dimension, 'decision-dimension');
+      if (d.vz !== undefined) kv('vertical speed command', d.vz === null ? '\u2013' : d.vz.toFixed(2) + ' m/s', 'decision-vz');
+      if (d.reason !== undefined) kv('why', d.reason, 'decision-reason');
+    }
     var rps = Object.keys(d.Rp || {});
     kv('Rp', rps.length ? rps.map(function (n) { return n + ' ' + d.Rp[n].toFixed(1) + ' m'; }).join(', ') : 'no intruder recognised');
     box.appendChild(dl);
@@ -513,7 +521,10 @@ function buildPlayer(R) {
     cur = sv('line', { y1: pt2, y2: DH - pb, stroke: '#1f5fa8', 'stroke-width': 1.5, id: 'dist-cursor' }, dsv);
     cur._tx = tx;
   })();
-  function drawCursor(k) { if (cur) { var x = cur._tx(F[k].t); cur.setAttribute('x1', x); cur.setAttribute('x2', x); } }
+  function drawCursor(k) {
+    if (cur) { var x = cur._tx(F[k].t); cur.setAttribute('x1', x); cur.setAttribute('x2', x); }
+    if (side) side.show(k);
+  }
   var api = {
     frames: F.length, show: show,
     seek: function (t) {
@@ -533,6 +544,104 @@ function buildPlayer(R) {
   };
   show(0);
   return api;
+}
+// 3-D replays (h0 and altitudes): a side view under the plan view, altitude against distance along the
+// ownship's route (start to goal), as uavdaa.viz.replay.side_view_geometry draws it; 2-D replays: none
+function is3d(R) { return R.h0 !== undefined && R.h0 !== null && R.frames.some(function (f) { return !!f.alt; }); }
+function buildSideView(R) {
+  var old = $('side-svg'); if (old) old.parentNode.removeChild(old);
+  if (!is3d(R)) return null;
+  var F = R.frames, nV = R.vehicles.length, h0 = R.h0, ref = R.altitude_reference;
+  var svg = document.createElementNS('http://www.w3.org/2000/svg', 'svg');
+  svg.setAttribute('id', 'side-svg'); svg.setAttribute('role', 'img'); svg.setAttribute('aria-label', 'side view');
+  var plan = $('replay-svg'); plan.parentNode.insertBefore(svg, plan.nextSibling);
+  var a = R.vehicles[0].start, b = R.vehicles[0].goal, L = Math.hypot(b[0] - a[0], b[1] - a[1]);
+  var ux = L > 1e-9 ? (b[0] - a[0]) / L : 1, uy = L > 1e-9 ? (b[1] - a[1]) / L : 0;
+  function along(p) { return (p[0] - a[0]) * ux + (p[1] - a[1]) * uy; }
+  function lateral(p) { return -(p[0] - a[0]) * uy + (p[1] - a[1]) * ux; }
+  var S = [], latMax = 0, ss = [], zs = [];
+  F.forEach(function (f) {
+    var row = [];
+    for (var i = 0; i < nV; i++) {
+      var p = f.pos[i], z = f.alt ? f.alt[i] : null;
+      if (!finite(p) || z === null || z === undefined) { row.push(null); continue; }
+      var q = [along(p), z]; row.push(q); ss.push(q[0]); zs.push(z);
+      if (i === 0) latMax = Math.max(latMax, Math.abs(lateral(p)));
+    }
+    S.push(row);
+  });
+  if (!ss.length) { ss = [0, 1]; zs = [0, 1]; }
+  var s0 = Math.min.apply(null, ss), s1 = Math.max.apply(null, ss);
+  var z0 = Math.min.apply(null, zs) - 2 * h0, z1 = Math.max.apply(null, zs) + 2 * h0;
+  var corridor = latMax + R.R0, boxes = [];
+  R.obstacles.forEach(function (o) {
+    var V = o.vertices.filter(finite); if (!V.length) return;
+    var lats = V.map(lateral);
+    if (Math.min.apply(null, lats) > corridor || Math.max.apply(null, lats) < -corridor) return;
+    var sv_ = V.map(along);
+    var every = !!(ref && o.ref && String(o.ref).toUpperCase() !== String(ref).toUpperCase());
+    var lo = every ? null : o.lower, hi = every ? null : o.upper;
+    boxes.push({ a: Math.min.apply(null, sv_), b: Math.max.apply(null, sv_), lo: lo, hi: hi, every: every,
+                 name: o.name + (every ? ' (' + o.ref + ': all altitudes)' : '') });
+    [lo, hi].forEach(function (lim) {
+      if (lim !== null && lim !== undefined && lim >= z0 - 4 * h0 && lim <= z1 + 4 * h0) { z0 = Math.min(z0, lim - 0.5 * h0); z1 = Math.max(z1, lim + 0.5 * h0); }
+    });
+  });
+  var m = 0.04 * Math.max(s1 - s0, 100); s0 -= m; s1 += m;
+  if (z1 - z0 < 1) { z0 -= 1; z1 += 1; }
+  var W = 760, H = 220, pl = 52, pr = 10, pt = 16, pb = 30;
+  svg.setAttribute('viewBox', '0 0 ' + W + ' ' + H);
+  function X(v) { return pl + (v - s0) / (s1 - s0) * (W - pl - pr); }
+  function Y(v) { return H - pb - (v - z0) / (z1 - z0) * (H - pt - pb); }
+  function clipZ(v, dflt) { return v === null || v === undefined ? dflt : Math.min(Math.max(v, z0), z1); }
+  sv('rect', { x: pl, y: pt, width: W - pl - pr, height: H - pt - pb, fill: 'none', stroke: '#bbb' }, svg);
+  boxes.forEach(function (bx) {
+    var ya = Y(clipZ(bx.hi, z1)), yb = Y(clipZ(bx.lo, z0));
+    sv('rect', { x: X(bx.a), y: ya, width: Math.max(X(bx.b) - X(bx.a), 1), height: Math.max(yb - ya, 1),
+                 'class': 'side-zone', 'data-name': bx.name, fill: bx.every ? 'rgba(120,120,120,0.25)' : '#c4c4c4',
+                 'fill-opacity': 0.7, stroke: '#4d4d4d', 'stroke-dasharray': bx.every ? '3 2' : '' }, svg);
+    sv('text', { x: (X(bx.a) + X(bx.b)) / 2, y: Math.min(Math.max(ya + 11, pt + 11), H - pb - 3), 'font-size': 9, fill: '#333',
+                 'text-anchor': 'middle' }, svg).textContent = bx.name;
+  });
+  // the h0 band about the ownship, every vehicle's path (faint) and travelled part (solid)
+  var up = [], dn = [];
+  S.forEach(function (row) { var q = row[0]; if (q) { up.push(X(q[0]).toFixed(1) + ',' + Y(q[1] + h0).toFixed(1)); dn.unshift(X(q[0]).toFixed(1) + ',' + Y(q[1] - h0).toFixed(1)); } });
+  if (up.length) sv('polygon', { points: up.concat(dn).join(' '), fill: '#1f5fa8', 'fill-opacity': 0.12, stroke: 'none', id: 'side-h0-band' }, svg);
+  var trav = [], marks = [];
+  for (var i = 0; i < nV; i++) {
+    var col = COLORS[i % COLORS.length], pts = [];
+    S.forEach(function (row) { var q = row[i]; if (q) pts.push(X(q[0]).toFixed(1) + ',' + Y(q[1]).toFixed(1)); });
+    sv('polyline', { points: pts.join(' '), fill: 'none', stroke: col, 'stroke-width': 1, opacity: 0.35 }, svg);
+    trav.push(sv('polyline', { points: '', fill: 'none', stroke: col, 'stroke-width': i === 0 ? 2.2 : 1.5 }, svg));
+  }
+  for (var k = nV - 1; k >= 0; k--)
+    marks[k] = sv('circle', { r: k === 0 ? 5 : 4, fill: COLORS[k % COLORS.length], stroke: '#fff', 'stroke-width': 1.2,
+                             'class': 'side-marker', 'data-vehicle': k }, svg);
+  var stepZ = niceStep(z1 - z0, 4), stepS = niceStep(s1 - s0, 6);
+  for (var z = Math.ceil(z0 / stepZ) * stepZ; z <= z1; z += stepZ)
+    sv('text', { x: pl - 4, y: Y(z) + 3, 'font-size': 10, 'text-anchor': 'end' }, svg).textContent = +z.toFixed(6);
+  for (var s_ = Math.ceil(s0 / stepS) * stepS; s_ <= s1; s_ += stepS)
+    sv('text', { x: X(s_), y: H - pb + 12, 'font-size': 10, 'text-anchor': 'middle' }, svg).textContent = +s_.toFixed(6);
+  sv('text', { x: pl, y: 11, 'font-size': 10, fill: '#555c66' }, svg).textContent =
+    'side view: altitude (m' + (ref ? ', ' + ref : '') + ') against distance along the ownship\u2019s route (m); shaded: ownship \u00B1 h0 = ' + h0 + ' m; boxes: zones\u2019 vertical limits';
+  return {
+    show: function (k) {
+      for (var i = 0; i < nV; i++) {
+        var pts = [];
+        for (var q = 0; q <= k; q++) { var p = S[q][i]; if (p) pts.push(X(p[0]).toFixed(1) + ',' + Y(p[1]).toFixed(1)); }
+        trav[i].setAttribute('points', pts.join(' '));
+        var c = S[k][i];
+        marks[i].style.display = c ? '' : 'none';
+        if (c) { marks[i].setAttribute('cx', X(c[0]).toFixed(1)); marks[i].setAttribute('cy', Y(c[1]).toFixed(1)); }
+      }
+    }
+  };
+}
+function niceStep(span, n) {
+  var raw = Math.max(span, 1e-9) / n, mag = Math.pow(10, Math.floor(Math.log10(raw)));
+  var steps = [1, 2, 5, 10];
+  for (var i = 0; i < steps.length; i++) if (steps[i] * mag >= raw) return steps[i] * mag;
+  return 10 * mag;
 }
 function setupPlayer() {
   $('replay-slider').addEventListener('input', function (e) { if (player) { stop(); player.show(Number(e.target.value)); } });
