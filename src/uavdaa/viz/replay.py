@@ -42,6 +42,21 @@ def replay_svg(data: dict, *, title: str | None = None, width: int = 720) -> str
     return "\n".join(out) + "\n"
 
 
+def _grid(out: list, xs: tuple, ys: tuple, vline, hline) -> list:
+    """Append a light grid group to ``out``: ``vline(x)`` every ``xs[2]`` from ``xs[0]`` to ``xs[1]``, ``hline(y)``
+    likewise; return the ticks ``[("x", x), ..., ("y", y), ...]``."""
+    out.append('<g stroke="#e6e9ed" stroke-width="1">')
+    ticks = []
+    for axis, (lo, hi, step), line in (("x", xs, vline), ("y", ys, hline)):
+        v = math.ceil(lo / step) * step
+        while v <= hi:
+            out.append(line(v))
+            ticks.append((axis, v))
+            v += step
+    out.append("</g>")
+    return ticks
+
+
 def _plan_body(data: dict, width: int, top: int) -> tuple:
     """The plan view's SVG elements (list of str) and the drawing's height (px)."""
     frames = data.get("frames") or []
@@ -81,19 +96,9 @@ def _plan_body(data: dict, width: int, top: int) -> tuple:
     out = []
     span = max(x1 - x0, y1 - y0)
     step = 500 if span > 3000 else 200 if span > 1200 else 100
-    out.append('<g stroke="#e6e9ed" stroke-width="1">')
-    gx = math.ceil(x0 / step) * step
-    ticks = []
-    while gx <= x1:
-        out.append(f'<line x1="{X(gx):.1f}" y1="{top}" x2="{X(gx):.1f}" y2="{Y(y0):.1f}"/>')
-        ticks.append(("x", gx))
-        gx += step
-    gy = math.ceil(y0 / step) * step
-    while gy <= y1:
-        out.append(f'<line x1="{left}" y1="{Y(gy):.1f}" x2="{X(x1):.1f}" y2="{Y(gy):.1f}"/>')
-        ticks.append(("y", gy))
-        gy += step
-    out.append("</g>")
+    ticks = _grid(out, (x0, x1, step), (y0, y1, step),
+                  lambda gx: f'<line x1="{X(gx):.1f}" y1="{top}" x2="{X(gx):.1f}" y2="{Y(y0):.1f}"/>',
+                  lambda gy: f'<line x1="{left}" y1="{Y(gy):.1f}" x2="{X(x1):.1f}" y2="{Y(gy):.1f}"/>')
     out.append(f'<rect x="{left}" y="{top}" width="{X(x1) - left:.1f}" height="{Y(y0) - top:.1f}" fill="none" '
                f'stroke="#333" stroke-width="1"/>')
     for axis, v in ticks:
@@ -298,19 +303,9 @@ def side_view_svg_parts(data: dict, *, x_offset: float = 0.0, top: int = 12, wid
            '</pattern><clipPath id="side-clip">'
            f'<rect x="{x_left:.1f}" y="{y_top}" width="{x_right - x_left:.1f}" height="{y_bot - y_top}"/></clipPath></defs>']
     step_s, step_z = _nice_step(s1 - s0), _nice_step(z1 - z0, 5)
-    out.append('<g stroke="#e6e9ed" stroke-width="1">')
-    ticks = []
-    v = math.ceil(s0 / step_s) * step_s
-    while v <= s1:
-        out.append(f'<line x1="{X(v):.1f}" y1="{y_top}" x2="{X(v):.1f}" y2="{y_bot}"/>')
-        ticks.append(("s", v))
-        v += step_s
-    v = math.ceil(z0 / step_z) * step_z
-    while v <= z1:
-        out.append(f'<line x1="{x_left:.1f}" y1="{Y(v):.1f}" x2="{x_right:.1f}" y2="{Y(v):.1f}"/>')
-        ticks.append(("z", v))
-        v += step_z
-    out.append("</g>")
+    ticks = _grid(out, (s0, s1, step_s), (z0, z1, step_z),
+                  lambda v: f'<line x1="{X(v):.1f}" y1="{y_top}" x2="{X(v):.1f}" y2="{y_bot}"/>',
+                  lambda v: f'<line x1="{x_left:.1f}" y1="{Y(v):.1f}" x2="{x_right:.1f}" y2="{Y(v):.1f}"/>')
     out.append('<g clip-path="url(#side-clip)">')
     for a, b, lo, hi, every, name in boxes:
         ya, yb = Y(clip_z(hi, z1)), Y(clip_z(lo, z0))
@@ -342,7 +337,7 @@ def side_view_svg_parts(data: dict, *, x_offset: float = 0.0, top: int = 12, wid
     out.append(f'<rect x="{x_left:.1f}" y="{y_top}" width="{x_right - x_left:.1f}" height="{y_bot - y_top}" '
                'fill="none" stroke="#333" stroke-width="1"/>')
     for axis, v in ticks:
-        if axis == "s":
+        if axis == "x":
             out.append(f'<text x="{X(v):.1f}" y="{y_bot + 14}" font-size="10" text-anchor="middle">{v:g}</text>')
         else:
             out.append(f'<text x="{x_left - 4:.1f}" y="{Y(v) + 3:.1f}" font-size="10" text-anchor="end">{v:g}</text>')
