@@ -86,6 +86,8 @@ def test_choice_validation():
         AltitudeChoice("geometric", "AMSL", qnh=1013)
     with pytest.raises(ValidationError, match="altitude source"):
         AltitudeChoice("radar")
+    with pytest.raises(ValidationError, match="geoid undulation is used only"):
+        AltitudeChoice("geometric", geoid_undulation=48.0)
     assert AltitudeChoice("geometric").scenario_reference == "WGS84"
     assert AltitudeChoice("baro").scenario_reference is None
 

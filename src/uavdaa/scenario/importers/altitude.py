@@ -216,6 +216,9 @@ class AltitudeChoice:
                                   "give a QNH in hPa or 'estimate'")
         if self.qnh is not None and (self.source != "baro" or self.reference is None):
             raise ValidationError("a QNH applies only to barometric altitude converted to AMSL or WGS84")
+        if self.geoid_undulation is not None and not self.needs_geoid:
+            raise ValidationError("a geoid undulation is used only to convert between geometric (WGS84) heights and "
+                                  "AMSL (geometric to AMSL, barometric to WGS84, or QNH 'estimate')")
 
     @property
     def scenario_reference(self) -> str | None:
