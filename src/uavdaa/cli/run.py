@@ -119,7 +119,8 @@ def main(args):
         print(f"  min separation {_fmt(m['min_separation_m'], ' m')} (obstacles {_fmt(m['min_separation_obstacles_m'], ' m')}, "
               f"vehicles {_fmt(m['min_separation_vehicles_m'], ' m')}); fleet {_fmt(m['fleet_min_separation_m'], ' m')}; "
               f"R0 {sc.parameters.R0:g} m")
-        print(f"  separation lost for {m['time_separation_lost_s']:.1f} s; side switches {m['side_switches']}")
+        print(f"  separation lost for {m['time_separation_lost_s']:.1f} s; side switches {m['side_switches']}; "
+              f"resolution episodes {m['resolution_episodes']}")
         print(f"  guidance {m['decisions']} decisions, {us:.1f} us each; {m['steps']} steps; engine {m['engine']}")
     return 0
 

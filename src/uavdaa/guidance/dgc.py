@@ -33,6 +33,8 @@ from uavdaa.guidance._kernel import (
     packed_recognised,
     unpack,
 )
+from uavdaa.geometry.angles import wrap_scalar
+from uavdaa.geometry.arcs import contains_kernel
 
 # the compiled kernel's public face, for callers that run it themselves (the fleet stepper, benchmarks)
 __all__ = ["DGC", "DGCRecord", "dgc_decide", "packed_recognised", "CFG_SIZE", "CFG_DT", "CFG_K", "CFG_R0", "CFG_RC",
@@ -91,10 +93,10 @@ class DGCRecord(DecisionRecord):
     the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
     """
 
-    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason")
+    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason", "held")
 
     def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids,
-                 dimension=None, vertical_speed=None, reason=None):
+                 dimension=None, vertical_speed=None, reason=None, held=None):
         DecisionRecord.__init__(self, time, heading_rate, status, side, defining_object)
         self._theorem_bits = theorem_bits
         self.intruder_ids = intruder_ids
@@ -104,6 +106,9 @@ class DGCRecord(DecisionRecord):
         self.dimension = dimension
         self.vertical_speed = vertical_speed
         self.reason = reason
+        # the resolution hold (``DGC.hold_time``): seconds since the waypoint bearing was last
+        # blocked when this decision repeats the last resolution, else None
+        self.held = held
 
     theta_way = property(lambda self: float(self._packed[0]), doc="Bearing of the waypoint (rad).")
     edge_right = property(lambda self: float(self._packed[1]), doc="Right (clockwise) edge of the component (rad).")
@@ -173,6 +178,8 @@ class DGCRecord(DecisionRecord):
         }
         if self.vertical_speed is not None:  # a 3-D decision
             d.update(dimension=self.dimension, vertical_speed=f(self.vertical_speed), reason=self.reason)
+        if self.held is not None:
+            d["held"] = f(self.held)
         return d
 
     def __repr__(self):
@@ -240,6 +247,14 @@ class DGC(LawBase):
     vertical : bool
         In 3-D, resolve with a vertical-speed command (bounded by the vehicle's limits) when every
         heading is blocked or the goal altitude is above or below; False: horizontal only.
+    hold_time : float
+        Resolution hold (s), an extension (docs/algorithm.md, "The resolution hold"): a resolution,
+        once begun, goes on until the waypoint bearing has been free for ``hold_time``; meanwhile the
+        law keeps its committed side and steers to the heading it last aimed at (in 3-D also the
+        vertical speed of a vertical resolution), released early when that heading is blocked.
+        DAIDALUS's counterpart is its alerting ``hysteresis_time``/``persistence_time`` (5 s and 4 s
+        in its DO-365 configurations). 0 (the default) is the paper's memoryless law; the fleet
+        stepper flies only 0.
 
     Examples
     --------
@@ -266,6 +281,7 @@ class DGC(LawBase):
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
+    hold_time: float = 0.0
 
     def validate(self):
         super().validate()
@@ -273,9 +289,10 @@ class DGC(LawBase):
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
         require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
-        lt = p["lead_time"]
-        if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
-            raise ValueError(f"lead_time: must be a non-negative number of seconds, got {lt!r}")
+        for key in ("lead_time", "hold_time"):
+            lt = p[key]
+            if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
+                raise ValueError(f"{key}: must be a non-negative number of seconds, got {lt!r}")
         for key in ("h0", "lookahead_time"):
             if p[key] is not None:
                 require_positive(p, (key,))
@@ -333,7 +350,7 @@ class DGC(LawBase):
         prev, prev_owner = 0, -1
         if memory is not None and commit:
             # the memory names the defining object by a stable key: ('polygon', j) or ('intruder', id)
-            prev, key = memory
+            prev, key = memory[0], memory[1]  # (side, key) or, with a hold, (side, key, hold)
             if key is not None:
                 if key[0] == "polygon":
                     prev_owner = n + key[1]
@@ -362,14 +379,58 @@ class DGC(LawBase):
         else:
             defining = poly.names[owner - n]
             key = ("polygon", owner - n)
+        mem = (side, key) if status == RESOLVING else None
         if three_d:
             name = "vertical" if dimension == "vertical" else STATUS_NAMES[status]
             record = DGCRecord(own.time, u, name, SIDE_NAMES[side], packed, defining, th, world.intruder_ids,
                                dimension=dimension, vertical_speed=w_cmd, reason=reason)
-            return Command(u, record, (side, key) if status == RESOLVING else None, vertical_speed=w_cmd)
-        record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
-                           world.intruder_ids)
-        return Command(u, record, (side, key) if status == RESOLVING else None)
+            resolved = dimension is not None
+        else:
+            record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
+                               world.intruder_ids)
+            w_cmd, resolved = None, status != CLEAR
+        if self.hold_time > 0.0:
+            return self._hold(own, memory, record, mem, resolved)
+        return Command(u, record, mem, vertical_speed=w_cmd)
+
+    # ------------------------------------------------------------------ the resolution hold
+    def _hold(self, own, memory, record, mem, resolved) -> Command:
+        """The resolution hold (``hold_time`` > 0) on the decision just made (``record``, its memory ``mem``).
+
+        A resolution (the waypoint bearing blocked, or a vertical resolution) is flown as decided and
+        remembered as (side, key, (time, record)). A clear decision less than ``hold_time`` after the
+        last resolution repeats it instead: the same side and edges, the heading it aimed at steered
+        to as the clear law steers to the waypoint (u = K W(target - phi), no overshoot, r_max), and a
+        vertical resolution's vertical speed, unless that heading is now inside a blocked arc. The
+        memory then stays, so the side stays committed if the bearing is blocked again.
+        """
+        if resolved:
+            side, key = mem if mem is not None else (0, None)
+            return Command(record.heading_rate, record, (side, key, (own.time, record)),
+                           vertical_speed=record.vertical_speed)
+        if memory is None or len(memory) < 3:
+            return Command(record.heading_rate, record, None, vertical_speed=record.vertical_speed)
+        t_last, last = memory[2]
+        since = own.time - t_last
+        vertical = last.dimension == "vertical"
+        target = last.target
+        if since >= self.hold_time - 1e-9 or (not vertical and any(
+                contains_kernel(s, ln, target) for s, ln in zip(record._arc_start, record._arc_length))):
+            return Command(record.heading_rate, record, None, vertical_speed=record.vertical_speed)
+        packed = record._packed.copy()
+        if vertical:  # the heading of the clear decision, the vertical speed of the resolution
+            u, w, psi = record.heading_rate, last.vertical_speed, record.psi_d
+        else:
+            psi = float(wrap_scalar(target - own.heading))
+            u = math.copysign(min(self.K * abs(psi), abs(psi) / self.dt), psi)
+            if self.turn_rate_limit is not None:
+                u = min(max(u, -self.turn_rate_limit), self.turn_rate_limit)
+            w = record.vertical_speed
+        packed[1:5] = (last.edge_right, last.edge_left, target, psi)
+        held = DGCRecord(own.time, u, last.status, last.side, packed, last.defining_object, 0, record.intruder_ids,
+                         dimension=last.dimension if w is not None else None, vertical_speed=w,
+                         reason=last.reason, held=since)
+        return Command(u, held, memory, vertical_speed=w)
 
     # ------------------------------------------------------------------ the 3-D extension
     def _command_3d(self, own, world, state, prev, prev_owner, n):

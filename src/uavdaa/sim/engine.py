@@ -17,7 +17,16 @@ from uavdaa.dynamics import make_flight
 from uavdaa.guidance.base import OwnState, Perception, PolygonSet
 from uavdaa.guidance.registry import SCRIPTED
 from uavdaa.kinematics import arc_step_inplace
-from uavdaa.sim.metrics import A_DEC_LAST, A_LOST, count_side, metrics_dict, new_accumulator, step_metrics
+from uavdaa.sim.metrics import (
+    A_DEC_LAST,
+    A_LOST,
+    RESOLUTION_STATUSES,
+    count_episode,
+    count_side,
+    metrics_dict,
+    new_accumulator,
+    step_metrics,
+)
 from uavdaa.sim.result import SimResult
 from uavdaa.sim.intent import IntentNetwork, has_intent
 from uavdaa.sim.sensing import isotropic_sigma, make_filter, measure
@@ -161,6 +170,8 @@ class Simulation:
         ``record``'s side in the side switches and the record kept, as `step` does for a law."""
         self.decisions[i] += 1
         self.compute[i] += compute_time
+        if i == 0:
+            count_episode(self.A, getattr(record, "status", None) in RESOLUTION_STATUSES)
         if i == 0 and record is not None:
             count_side(self.A, _SIDES.get(getattr(record, "side", None), 0))
             if self.record_decisions:
@@ -260,6 +271,8 @@ class Simulation:
                 resolving = getattr(rec, "status", None) == "resolving"
                 self._resolution[i] = (resolving, getattr(rec, "side", None), float(getattr(rec, "target", math.nan))
                                        if resolving else math.nan, getattr(rec, "defining_object", None))
+            if i == 0:
+                count_episode(self.A, getattr(c.record, "status", None) in RESOLUTION_STATUSES)
             if i == 0 and c.record is not None:
                 count_side(self.A, _SIDES.get(getattr(c.record, "side", None), 0))
                 if self.record_decisions:

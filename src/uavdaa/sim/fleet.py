@@ -50,6 +50,7 @@ from uavdaa.guidance.dgc import (
     CFG_RC,
     CFG_RMAX,
     CFG_SIZE,
+    CLEAR,
     RESOLVING,
     dgc_decide,
     packed_recognised,
@@ -69,6 +70,7 @@ from uavdaa.sim.metrics import (
     A_REC,
     A_REC_LAST,
     A_SWITCHES,
+    count_episode,
     metrics_dict,
     new_accumulator,
     step_metrics,
@@ -398,6 +400,8 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
         status = res[1]
         side = res[2]
         owner = res[3]
+        if i == 0:
+            count_episode(A, status != CLEAR)
         if status == RESOLVING:
             prev_side[i] = side
             if owner < 0:
@@ -557,8 +561,9 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
         if _fleet_code(law) is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
-        if getattr(law, "lead_time", 0.0):
-            return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC lead_time {law.lead_time:g} s (the step loop has it)"
+        for key in ("lead_time", "hold_time"):
+            if getattr(law, key, 0.0):
+                return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC {key} {getattr(law, key):g} s (the step loop has it)"
     own_filter = sc.parameters.sensor.filter
     if own_filter not in FLEET_FILTERS and any(c == LAW_PSO and v.sees == "all" for c, v in
                                                zip(map(_fleet_code, resolved.objects), sc.vehicles)):

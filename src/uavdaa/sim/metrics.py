@@ -16,8 +16,11 @@ from uavdaa.sim.spatial import grid_min_pair_below
 
 # layout of the accumulator vector A (metrics and counters carried across steps)
 (A_FLEET_OBS, A_FLEET_VEH, A_OWN_OBS, A_OWN_VEH, A_LOST, A_PATH, A_SWITCHES, A_LAST_SIDE, A_PREV_X,
- A_PREV_Y, A_HAS_PREV, A_CAND, A_REC, A_CAND_LAST, A_REC_LAST, A_DEC_LAST) = range(16)
-A_SIZE = 16
+ A_PREV_Y, A_HAS_PREV, A_CAND, A_REC, A_CAND_LAST, A_REC_LAST, A_DEC_LAST, A_EPISODES, A_LAST_RES) = range(18)
+A_SIZE = 18
+# the decision statuses that are a resolution (DGC's, in 2-D and 3-D, and the other laws' words for it);
+# the ownship's resolution episodes are its runs of consecutive decisions with one of them
+RESOLUTION_STATUSES = frozenset(("resolving", "escape", "inside", "vertical", "holding"))
 
 
 def new_accumulator() -> np.ndarray:
@@ -90,6 +93,15 @@ def count_side(A, side) -> None:
         A[A_LAST_SIDE] = side
 
 
+@numba.njit(cache=True)
+def count_episode(A, resolving):
+    """Book one ownship decision in ``A``: a resolving one after a non-resolving one (or the first)
+    starts a new resolution episode."""
+    if resolving and A[A_LAST_RES] == 0.0:
+        A[A_EPISODES] += 1.0
+    A[A_LAST_RES] = 1.0 if resolving else 0.0
+
+
 def _fin(x):
     x = float(x)
     return x if math.isfinite(x) else None
@@ -130,6 +142,7 @@ def metrics_dict(scenario, *, method, seed, engine, A, arrived_at, steps, dt, de
         "nmac": bool(d_veh < p.nmac_radius),
         "initial_separation_lost": bool(initial_separation_lost),
         "side_switches": int(A[A_SWITCHES]),
+        "resolution_episodes": int(A[A_EPISODES]),
         "compute_time_s": float(compute_time[0]),
         "fleet_compute_time_s": float(np.sum(compute_time)),
         "decisions": int(decisions[0]),

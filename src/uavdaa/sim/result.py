@@ -89,6 +89,17 @@ class SimResult:
             last = side
         return n
 
+    def resolution_episodes(self) -> int:
+        """Runs of consecutive ownship decisions whose status is a resolution (`RESOLUTION_STATUSES`)."""
+        from uavdaa.sim.metrics import RESOLUTION_STATUSES
+
+        n, last = 0, False
+        for r in self.records:
+            res = getattr(r, "status", None) in RESOLUTION_STATUSES
+            n += res and not last
+            last = res
+        return n
+
     def metrics(self) -> dict:
         """The run's metrics under the names of ``uavdaa run --json``."""
         if self._metrics is not None:
@@ -124,6 +135,7 @@ class SimResult:
             "nmac": bool(d_veh < p.nmac_radius),
             "initial_separation_lost": bool(self.initial_separation_lost),
             "side_switches": self.side_switches(),
+            "resolution_episodes": self.resolution_episodes(),
             "compute_time_s": float(self.compute_time[0]),
             "fleet_compute_time_s": float(self.compute_time.sum()),
             "decisions": int(self.decisions[0]),
