@@ -103,6 +103,19 @@ def _times(fn, number, repeat) -> np.ndarray:
     return out
 
 
+def _interleaved(fns, rounds, number) -> list:
+    """Time per call (s) of each function in each of ``rounds`` rounds of ``number`` calls, the
+    functions taking turns within a round (so that each sees the same load)."""
+    out = np.empty((len(fns), int(rounds)))
+    for r in range(int(rounds)):
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            out[i, r] = (time.perf_counter() - t0) / number
+    return list(out)
+
+
 def spread(values) -> dict:
     """``{"min", "median", "max", "repeats"}`` of a benchmark's values over its repetitions.
 
@@ -354,11 +367,11 @@ def group_decision(quick=False):
                        status=c.record.status, defining_object=c.record.defining_object,
                        how="the same decision with probability='exact': the general Pc of an anisotropic "
                            "covariance (50 m along the intruder's track, 15 m across)"))
-    out += _decision_3d(own, world, law, t_2d=out[0]["value"] * 1e-6, quick=quick)
+    out += _decision_3d(own, world, law, quick=quick)
     return out
 
 
-def _decision_3d(own, world, law, *, t_2d, quick=False):
+def _decision_3d(own, world, law, *, quick=False):
     """The same decision in 3-D (h0 = 30 m; the intruder 10 m above and climbing at 1 m/s: in vertical
     conflict), its ratio to the 2-D one, and DAIDALUS's time per decision when its driver is built."""
     import dataclasses
@@ -369,11 +382,17 @@ def _decision_3d(own, world, law, *, t_2d, quick=False):
     world3 = dataclasses.replace(world, intruder_altitudes=np.array([110.0]), intruder_vertical_speeds=np.array([1.0]),
                                  intruder_sigma_z=np.array([5.0]))
     c = law3.command(own3, world3)
-    t = _times(lambda: law3.command(own3, world3), 1000 if quick else 3000, 5 if quick else 9).min()
-    out = [_result("decision.paper.3d", 1e6 * t, "us", target="< 30 us", ok=bool(1e6 * t < 30.0),
-                   status=c.record.status, dimension=c.record.dimension, ratio_to_2d=t / t_2d,
+    # the 2-D and 3-D decisions timed in alternating rounds, so that the ratio compares them under the
+    # same load of the machine (a shared machine's load moves between two separate timings)
+    ts2, ts3 = _interleaved([lambda: law.command(own, world), lambda: law3.command(own3, world3)],
+                            10 if quick else 40, 100 if quick else 200)
+    t, t2 = ts3.min(), ts2.min()
+    out = [_result("decision.paper.3d", 1e6 * t, "us", target="< 30 us", ok=bool(1e6 * t < 30.0), spread_of=1e6 * ts3,
+                   status=c.record.status, dimension=c.record.dimension, ratio_to_2d=t / t2,
+                   decision_2d_same_rounds_us=1e6 * t2,
                    how="DGC.command in 3-D (h0 30 m, look-ahead 60 s): the paper's decision with the intruder "
-                       "10 m above climbing at 1 m/s (sigma_z 5 m), the 3 polygons")]
+                       "10 m above climbing at 1 m/s (sigma_z 5 m), the 3 polygons; ratio_to_2d against the 2-D "
+                       "decision (decision.paper) timed in alternating rounds with it")]
     exe, conf = _daidalus_driver()
     if exe is None:
         out.append(_na("decision.daidalus", "DAIDALUS not built here (python benchmarks/daidalus_compare.py builds it "

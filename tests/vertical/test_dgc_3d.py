@@ -188,3 +188,90 @@ def test_recognition_by_time():
     assert DGC(R0=50.0).command(own, world).record.status == "clear"
     assert DGC(R0=50.0, lookahead_time=60.0).command(own, world).record.status == "resolving"
     assert DGC(R0=50.0, lookahead_time=40.0).command(own, world).record.status == "clear"
+
+
+def _readable_command_3d(law, own, world, state, n):
+    """The 3-D command composed in Python from `dgc_decide_3d` calls (the law's code before it was compiled
+    into `dgc_command_3d`): the reference the compiled command must reproduce bit for bit."""
+    from uavdaa.guidance._kernel import CFG_SQUEEZE, CLEAR, ESCAPE, INSIDE
+
+    poly = world.polygons
+    z = float(own.altitude)
+    goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
+    climb, descent = float(own.climb_rate), float(own.descent_rate)
+    e = goal_z - z
+    w_nom = max(-descent, min(climb, math.copysign(min(law.K * abs(e), abs(e) / law.dt), e))) if e else 0.0
+    int_vert = np.zeros((n, 3))
+    int_vert[:, 0] = world.intruder_altitudes
+    int_vert[:, 1] = world.intruder_vertical_speeds
+    int_vert[:, 2] = world.intruder_sigma_z
+    T = float(law.lookahead_time) if law.lookahead_time is not None else np.inf
+
+    def decide(w, cfg=law._cfg):
+        return dgc_decide_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range, world.intruder_positions,
+                             world.intruder_velocities, world.intruder_sigma, cfg, 0, -1, np.empty((0, 2, 2)),
+                             int_vert, np.array((z, w, float(law.h0), T)))
+
+    plain = law._cfg
+    if law._cfg[CFG_SQUEEZE] > 0.5 and n and law.vertical:
+        plain = law._plain_cfg
+        res = decide(w_nom, plain)
+        all_blocked = res[1] in (ESCAPE, INSIDE)
+        if all_blocked:
+            res = decide(w_nom)
+    else:
+        res = decide(w_nom)
+        all_blocked = res[1] in (ESCAPE, INSIDE)
+    w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
+    if (res[1] != CLEAR or all_blocked) and law.vertical:
+        off = goal_z - z
+        if all_blocked or abs(off) > 1e-6:
+            owner = res[3]
+            if not 0 <= owner < n and n:
+                owner = int(np.argmin(np.hypot(*(world.intruder_positions - own.position).T)))
+            up_first = z >= int_vert[owner, 0] if 0 <= owner < n else off >= 0
+            cands = [climb, -descent] if up_first else [-descent, climb]
+            if not all_blocked:
+                cands = [climb if off > 0 else -descent]
+            for w in cands:
+                if w == 0.0 or w == w_nom:
+                    continue
+                r2 = decide(w, plain)
+                if r2[1] == CLEAR:
+                    res, w_cmd, dimension = r2, w, "vertical"
+                    reason = ("every heading blocked" if all_blocked else
+                              f"the goal altitude is {'above' if off > 0 else 'below'}")
+                    break
+            if dimension != "vertical":
+                reason = "no vertical speed within the limits frees the waypoint bearing"
+    return res, w_cmd, dimension, reason
+
+
+def test_compiled_3d_command_is_the_readable_one():
+    import dataclasses
+
+    from uavdaa.guidance.base import OwnState, Perception, PolygonSet
+
+    rng = np.random.default_rng(11)
+    kinds = set()
+    for k in range(300):
+        N = int(rng.integers(1, 4))
+        state, px, py, po, prc, ip, iv, isg, _ = _random_decision(rng, N)
+        polys = PolygonSet([np.stack([px, py], 1)], ["z"])
+        own = OwnState(position=state[:2].copy(), heading=state[2], speed=state[3], goal=state[4:].copy(),
+                       altitude=100.0, vertical_speed=0.0, goal_altitude=100.0 + rng.choice([0.0, 0.0, 40.0, -40.0]),
+                       climb_rate=rng.choice([0.0, 2.5, 8.0]), descent_rate=rng.choice([0.0, 2.5]))
+        world = Perception(polygons=polys, intruder_positions=ip * rng.choice([0.3, 1.0]), intruder_velocities=iv,
+                           intruder_sigma=isg, intruder_ids=tuple(f"i{q}" for q in range(N)),
+                           intruder_altitudes=100.0 + rng.uniform(-60, 60, N), intruder_vertical_speeds=rng.uniform(-3, 3, N),
+                           intruder_sigma_z=rng.uniform(0, 10, N))
+        law = DGC(R0=50.0, h0=30.0, lookahead_time=rng.choice([None, 60.0]), squeeze=rng.choice(["keep-zones", "nearest"]),
+                  vertical=bool(rng.random() < 0.8))
+        ref = _readable_command_3d(law, own, world, own_state := np.array((*own.position, own.heading, own.speed,
+                                                                             *own.goal)), N)
+        got = law._command_3d(own, world, own_state, 0, -1, N)
+        assert got[0][:5] == ref[0][:5] and got[1:] == ref[1:], k
+        np.testing.assert_array_equal(got[0][5], ref[0][5])
+        kinds.add(got[2])
+        assert dataclasses.is_dataclass(own)
+    assert kinds == {None, "horizontal", "vertical"}  # every branch met

@@ -302,7 +302,14 @@ def intruder_band_window(rx, ry, vix, viy, V, Rp, ta, tb, out_s, out_l):
             out_l[0] = TWO_PI
             return 1
         return 0
-    c = np.sort(np.array([wrap_scalar(x) for x in cuts[:n]]))
+    c = cuts[:n]
+    for q in range(n):  # wrapped, then sorted in place (insertion sort: at most eight values)
+        x = wrap_scalar(c[q])
+        j = q
+        while j > 0 and c[j - 1] > x:
+            c[j] = c[j - 1]
+            j -= 1
+        c[j] = x
     # pieces [c[q], c[q + 1]] and the wrap-around piece [c[n-1], c[0] + 2 pi]
     k = 0
     first_blocked = False
@@ -882,3 +889,120 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     info[6] = V_d
     info[7] = gap
     return u, RESOLVING, side, owner, th, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
+
+
+# the 3-D command's dimension and reason codes (`dgc_command_3d`; `uavdaa.guidance.dgc` names them)
+DIM_NONE = 0
+DIM_HORIZONTAL = 1
+DIM_VERTICAL = 2
+WHY_NONE = 0
+WHY_ALL_BLOCKED = 1
+WHY_GOAL_ABOVE = 2
+WHY_GOAL_BELOW = 3
+WHY_NO_VERTICAL = 4
+
+
+@numba.njit(cache=True)
+def dgc_command_3d(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, plain_cfg, prev_side,
+                   prev_owner, int_cov, int_alt, int_vs, int_sz, own_vz, vertical):
+    """One 3-D decision of `uavdaa.guidance.dgc.DGC` (its ``_command_3d``) in one compiled call.
+
+    `dgc_decide_3d` at the nominal vertical speed (the altitude capture towards the goal altitude),
+    then, when that leaves the waypoint bearing blocked and every heading is blocked or the goal
+    altitude is above or below, at the vertical-speed limits: the first that frees the waypoint
+    bearing (without the squeeze rule, ``plain_cfg``) is flown. ``int_alt``, ``int_vs``, ``int_sz``
+    (N) are the intruders' altitudes (m), vertical speeds (m/s) and sigma_z (m); ``int_vs``/``int_sz``
+    of another length are zeros. ``own_vz`` = [altitude, goal altitude, climb rate, descent rate,
+    h0, look-ahead (s; inf for none)]; ``vertical``: resolve vertically at all.
+
+    Returns `dgc_decide`'s six values and the vertical speed commanded (m/s), the dimension
+    (``DIM_*``) and the reason (``WHY_*``).
+    """
+    n = int_pos.shape[0]
+    z = own_vz[0]
+    goal_z = own_vz[1]
+    climb = own_vz[2]
+    descent = own_vz[3]
+    K = cfg[CFG_K]
+    dt = cfg[CFG_DT]
+    e = goal_z - z  # `uavdaa.kinematics.altitude_capture_rate`, on scalars
+    w_nom = 0.0
+    if e != 0.0:
+        w_nom = max(-descent, min(climb, math.copysign(min(K * abs(e), abs(e) / dt), e)))
+    int_vert = np.zeros((n, 3))
+    for i in range(n):
+        int_vert[i, 0] = int_alt[i]
+        if int_vs.shape[0] == n:
+            int_vert[i, 1] = int_vs[i]
+        if int_sz.shape[0] == n:
+            int_vert[i, 2] = int_sz[i]
+    ov = np.empty(4)
+    ov[0] = z
+    ov[1] = w_nom
+    ov[2] = own_vz[4]
+    ov[3] = own_vz[5]
+    plain = cfg
+    if cfg[CFG_SQUEEZE] > 0.5 and n > 0 and vertical:
+        # the squeeze rule frees a heading by giving up intruder margin when every heading is
+        # blocked: the law without it tells whether every heading was blocked, and is the same
+        # decision when not (the rule acts only then)
+        plain = plain_cfg
+        res = _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, plain, prev_side,
+                      prev_owner, int_cov, int_vert, ov)
+        all_blocked = res[1] == ESCAPE or res[1] == INSIDE
+        if all_blocked:
+            res = _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side,
+                          prev_owner, int_cov, int_vert, ov)
+    else:
+        res = _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, cfg, prev_side,
+                      prev_owner, int_cov, int_vert, ov)
+        all_blocked = res[1] == ESCAPE or res[1] == INSIDE
+    w_cmd = w_nom
+    dim = DIM_HORIZONTAL if (res[1] != CLEAR or all_blocked) else DIM_NONE
+    why = WHY_NONE
+    if (res[1] != CLEAR or all_blocked) and vertical:
+        off = goal_z - z
+        if all_blocked or abs(off) > 1e-6:
+            owner = res[3]
+            if not (0 <= owner < n) and n > 0:  # no defining intruder (clear after the squeeze): the nearest
+                owner = 0
+                best = np.inf
+                for i in range(n):
+                    d = math.hypot(int_pos[i, 0] - state[0], int_pos[i, 1] - state[1])
+                    if d < best:
+                        best = d
+                        owner = i
+            if 0 <= owner < n:
+                up_first = z >= int_vert[owner, 0]  # away from the defining intruder
+            else:
+                up_first = off >= 0.0
+            cands = np.empty(2)
+            nc = 2
+            if not all_blocked:  # the goal is above or below: only towards it, faster than nominal
+                cands[0] = climb if off > 0.0 else -descent
+                nc = 1
+            elif up_first:
+                cands[0] = climb
+                cands[1] = -descent
+            else:
+                cands[0] = -descent
+                cands[1] = climb
+            for q in range(nc):
+                w = cands[q]
+                if w == 0.0 or w == w_nom:
+                    continue
+                ov[1] = w
+                r2 = _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, plain, prev_side,
+                             prev_owner, int_cov, int_vert, ov)
+                if r2[1] == CLEAR:  # clear without giving up margin
+                    res = r2
+                    w_cmd = w
+                    dim = DIM_VERTICAL
+                    if all_blocked:
+                        why = WHY_ALL_BLOCKED
+                    else:
+                        why = WHY_GOAL_ABOVE if off > 0.0 else WHY_GOAL_BELOW
+                    break
+            if dim != DIM_VERTICAL:
+                why = WHY_NO_VERTICAL
+    return res[0], res[1], res[2], res[3], res[4], res[5], w_cmd, dim, why

@@ -29,6 +29,15 @@ from uavdaa.guidance._kernel import (
     INSIDE,
     RESOLVING,
     dgc_decide,
+    DIM_HORIZONTAL,
+    DIM_NONE,
+    DIM_VERTICAL,
+    WHY_ALL_BLOCKED,
+    WHY_GOAL_ABOVE,
+    WHY_GOAL_BELOW,
+    WHY_NO_VERTICAL,
+    WHY_NONE,
+    dgc_command_3d,
     dgc_decide_3d,
     packed_recognised,
     unpack,
@@ -52,6 +61,15 @@ from uavdaa.guidance.base import (
 
 _WARM = [False]
 _NO_COV = np.empty((0, 2, 2))  # no covariance: the kernel uses the isotropic sigmas
+_NONE = np.empty(0)  # no vertical speeds / sigma_z: zeros
+_DIMENSIONS = {DIM_NONE: None, DIM_HORIZONTAL: "horizontal", DIM_VERTICAL: "vertical"}
+_REASONS = {WHY_NONE: None, WHY_ALL_BLOCKED: "every heading blocked", WHY_GOAL_ABOVE: "the goal altitude is above",
+            WHY_GOAL_BELOW: "the goal altitude is below",
+            WHY_NO_VERTICAL: "no vertical speed within the limits frees the waypoint bearing"}
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def _warm_up():
@@ -72,6 +90,10 @@ def _warm_up():
                   np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
                   np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV, np.array([[10.0, 1.0, 0.0]]),
                   np.array([0.0, 0.0, 30.0, 60.0]))
+    dgc_command_3d(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
+                   np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
+                   np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, cfg, 0, -1, _NO_COV, np.array([10.0]),
+                   np.array([1.0]), _NONE, np.array([0.0, 0.0, 2.5, 2.5, 30.0, 60.0]), True)
     _WARM[0] = True
 
 
@@ -434,65 +456,19 @@ class DGC(LawBase):
 
     # ------------------------------------------------------------------ the 3-D extension
     def _command_3d(self, own, world, state, prev, prev_owner, n):
-        """One 3-D decision: the kernel at the nominal vertical speed, then, when that leaves the
-        waypoint bearing blocked and every heading is blocked or the goal altitude is above or below,
-        at the vertical-speed limits (the first that frees the waypoint bearing is flown)."""
+        """One 3-D decision (`dgc_command_3d`, one compiled call): the kernel at the nominal vertical
+        speed, then, when that leaves the waypoint bearing blocked and every heading is blocked or the
+        goal altitude is above or below, at the vertical-speed limits (the first that frees the
+        waypoint bearing is flown). Returns (the kernel's six values), w (m/s), dimension, reason."""
         poly = world.polygons
         z = float(own.altitude)
-        goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
-        climb, descent = float(own.climb_rate), float(own.descent_rate)
-        e = goal_z - z  # `uavdaa.kinematics.altitude_capture_rate`, on scalars
-        w_nom = max(-descent, min(climb, math.copysign(min(self.K * abs(e), abs(e) / self.dt), e))) if e else 0.0
-        int_vert = np.zeros((n, 3))
-        int_vert[:, 0] = world.intruder_altitudes
-        if world.intruder_vertical_speeds is not None:
-            int_vert[:, 1] = world.intruder_vertical_speeds
-        if world.intruder_sigma_z is not None:
-            int_vert[:, 2] = world.intruder_sigma_z
-        T = float(self.lookahead_time) if self.lookahead_time is not None else np.inf
-        cov = self._covariance(world, n)
-
-        def decide(w, cfg=self._cfg):
-            return dgc_decide_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-                                 world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg,
-                                 prev, prev_owner, cov, int_vert, np.array((z, w, float(self.h0), T)))
-
-        plain = self._cfg
-        if self._cfg[CFG_SQUEEZE] > 0.5 and n and self.vertical:
-            # the squeeze rule frees a heading by giving up intruder margin when every heading is
-            # blocked: the law without it tells whether every heading was blocked, and is the same
-            # decision when not (the rule acts only then)
-            plain = self._plain_cfg
-            res = decide(w_nom, plain)
-            all_blocked = res[1] in (ESCAPE, INSIDE)
-            if all_blocked:
-                res = decide(w_nom)
-        else:
-            res = decide(w_nom)
-            all_blocked = res[1] in (ESCAPE, INSIDE)
-        w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
-        if (res[1] != CLEAR or all_blocked) and self.vertical:
-            off = goal_z - z
-            if all_blocked or abs(off) > 1e-6:
-                owner = res[3]
-                if not 0 <= owner < n and n:  # no defining intruder (clear after the squeeze): the nearest
-                    owner = int(np.argmin(np.hypot(*(world.intruder_positions - own.position).T)))
-                if 0 <= owner < n:
-                    up_first = z >= int_vert[owner, 0]  # away from the defining intruder
-                else:
-                    up_first = off >= 0
-                cands = [climb, -descent] if up_first else [-descent, climb]
-                if not all_blocked:  # the goal is above or below: only towards it, faster than nominal
-                    cands = [climb if off > 0 else -descent]
-                for w in cands:
-                    if w == 0.0 or w == w_nom:
-                        continue
-                    r2 = decide(w, plain)  # clear without giving up margin
-                    if r2[1] == CLEAR:
-                        res, w_cmd, dimension = r2, w, "vertical"
-                        reason = ("every heading blocked" if all_blocked else
-                                  f"the goal altitude is {'above' if off > 0 else 'below'}")
-                        break
-                if dimension != "vertical":
-                    reason = "no vertical speed within the limits frees the waypoint bearing"
-        return res, w_cmd, dimension, reason
+        vz = np.array((z, float(own.goal_altitude) if own.goal_altitude is not None else z, float(own.climb_rate),
+                       float(own.descent_rate), float(self.h0),
+                       float(self.lookahead_time) if self.lookahead_time is not None else np.inf))
+        vs, sz = world.intruder_vertical_speeds, world.intruder_sigma_z
+        out = dgc_command_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range, world.intruder_positions,
+                             world.intruder_velocities, world.intruder_sigma, self._cfg, self._plain_cfg, prev,
+                             prev_owner, self._covariance(world, n), _f64(world.intruder_altitudes),
+                             _NONE if vs is None else _f64(vs), _NONE if sz is None else _f64(sz), vz,
+                             bool(self.vertical))
+        return out[:6], out[6], _DIMENSIONS[out[7]], _REASONS[out[8]]
