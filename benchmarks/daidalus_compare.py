@@ -20,9 +20,12 @@ encounters (random geometry, vertical offsets at the closest approach from 0 to 
 descending intruders) seen every 5 s over 60 s of straight flight.
 
     python benchmarks/daidalus_compare.py [--generated 200] [--seed 13] [--json out.json] [--fly]
+    python benchmarks/daidalus_compare.py --encounters-only
 
 ``--fly`` also flies the 3-D DGC law through each generated encounter (uavdaa's step loop) and reports
-its losses of separation (cylinder) and altitude deviation. Exit code 3 when DAIDALUS is not available.
+its losses of separation (cylinder) and altitude deviation, and flies each imported file (2-D, 3-D, 3-D
+with a 5 s resolution hold) for the per-intruder table (also printed as Markdown on stderr);
+``--encounters-only`` computes that table alone. Exit code 3 when DAIDALUS is not available.
 """
 from __future__ import annotations
 
@@ -176,9 +179,10 @@ def compare_bands(arcs, bands):
     return int(ok.sum()), GRID.size
 
 
-def file_cases(path, *, with_ids=False):
+def file_cases(path, *, with_ids=False, with_times=False):
     """Every recorded second of a DAIDALUS (or MIT LL) file as (own, intruders) states in local ENU metres;
-    with ``with_ids`` also the intruders' names per case."""
+    with ``with_ids`` also the intruders' names per case, with ``with_times`` also each case's time
+    (s from the file's first record, the imported scenario's clock)."""
     from uavdaa.scenario.importers.encounters import read_daidalus, read_mitll
     from uavdaa.scenario.importers.geodesy import LocalProjection
 
@@ -199,7 +203,8 @@ def file_cases(path, *, with_ids=False):
         return (np.array([xy[k][i, 0], xy[k][i, 1], tr.alt[i]]),
                 np.array([tr.velocity[i, 0], tr.velocity[i, 1], vz]))
 
-    cases, names = [], []
+    cases, names, times = [], [], []
+    t0 = min(float(tr.t[0]) for tr in tracks)
     for t in tracks[0].t:
         own = at(0, t)
         got = [(tracks[k].id, at(k, t)) for k in range(1, len(tracks))]
@@ -207,12 +212,34 @@ def file_cases(path, *, with_ids=False):
         if got:
             cases.append((own, [s for _, s in got]))
             names.append([n for n, _ in got])
+            times.append(float(t) - t0)
+    if with_times:
+        return cases, names, times
     return (cases, names) if with_ids else cases
 
 
-def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0):
+def markdown_table(rows) -> str:
+    """The per-intruder rows of `encounter_table` as a Markdown table."""
+    yn = {True: "yes", False: "no"}
+    t = lambda x: "-" if x is None else f"{x:.1f}"  # noqa: E731
+    hold = rows[0]["hold_s"] if rows else 0.0
+    out = ["| file | intruder | 2-D uavdaa manoeuvres (first, s) | 3-D uavdaa manoeuvres (first, s) | "
+           f"DAIDALUS alerts (first, s) | vertical sep. at closest 3-D approach (m) | episodes 2-D / 3-D / 3-D hold {hold:g} s | "
+           "loss of separation 2-D / 3-D / 3-D hold |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        out.append(f"| {r['file']} | {r['intruder']} | {yn[r['uavdaa_2d_manoeuvres']]} ({t(r['first_2d_s'])}) | "
+                   f"{yn[r['uavdaa_3d_manoeuvres']]} ({t(r['first_3d_s'])}) | {yn[r['daidalus_alerts']]} "
+                   f"({t(r['first_alert_s'])}) | {t(r['closest_3d_vertical_m'])} | {r['episodes_2d']} / "
+                   f"{r['episodes_3d']} / {r['episodes_3d_hold']} | {yn[r['los_2d']]} / {yn[r['los_3d']]} / "
+                   f"{yn[r['los_3d_hold']]} |")
+    return "\n".join(out)
+
+
+def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0, hold=5.0):
     """Per intruder of the DAIDALUS and MIT LL files: did 2-D uavdaa manoeuvre, does 3-D uavdaa (h0 set),
-    does DAIDALUS alert (the same cylinder: the imported scenario's R0 by h0, the look-ahead)."""
+    does DAIDALUS alert (the same cylinder: the imported scenario's R0 by h0, the look-ahead); when each
+    first did, the resolution episodes of each flight, and those of the 3-D law with the hold ``hold`` (s)."""
     from uavdaa.scenario.importers import import_file
     from uavdaa.scenario.io import load_scenario
     from uavdaa.sim.engine import simulate
@@ -223,9 +250,10 @@ def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0):
     for f in files:
         d = import_file(f)
         runs = {}
-        for dim, ov in (("2d", []), ("3d", [f"parameters.h0={h0!r}"])):
+        for dim, ov, kw in (("2d", [], {}), ("3d", [f"parameters.h0={h0!r}"], {}),
+                            ("3d_hold", [f"parameters.h0={h0!r}"], {"law_overrides": {"hold_time": hold}})):
             sc = load_scenario(d, overrides=ov)
-            r = simulate(sc)
+            r = simulate(sc, **kw)
             acted = {}
             for rec in r.records:
                 if rec.status != "clear" and rec.defining_object is not None:
@@ -233,10 +261,10 @@ def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0):
             runs[dim] = (acted, r.metrics(), sc.parameters.R0)
         R0 = runs["2d"][2]
         conf = write_config(sources, R0, h0, lookahead, tmp / f"cyl-{R0:g}-{h0:g}-{lookahead:g}.conf")
-        cases, names = file_cases(f, with_ids=True)
+        cases, names, times = file_cases(f, with_ids=True, with_times=True)
         alerts = run_daidalus(exe, conf, cases)
         first_alert = {}
-        for (own, _), nm, (al, _) in zip(cases, names, alerts):
+        for t, nm, (al, _) in zip(times, names, alerts):
             for n, a in zip(nm, al):
                 if a > 0:
                     first_alert.setdefault(n, True)
@@ -244,7 +272,13 @@ def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0):
             rows.append({"file": f.name, "intruder": v.id, "uavdaa_2d_manoeuvres": v.id in runs["2d"][0],
                          "uavdaa_3d_manoeuvres": v.id in runs["3d"][0], "daidalus_alerts": v.id in first_alert,
                          "los_2d": runs["2d"][1]["loss_of_separation"], "los_3d": runs["3d"][1]["loss_of_separation"],
-                         "closest_3d_vertical_m": runs["3d"][1]["closest_3d_vertical_m"]})
+                         "closest_3d_vertical_m": runs["3d"][1]["closest_3d_vertical_m"],
+                         "first_2d_s": runs["2d"][0].get(v.id), "first_3d_s": runs["3d"][0].get(v.id),
+                         "first_alert_s": first_alert.get(v.id),
+                         "episodes_2d": runs["2d"][1]["resolution_episodes"],
+                         "episodes_3d": runs["3d"][1]["resolution_episodes"],
+                         "episodes_3d_hold": runs["3d_hold"][1]["resolution_episodes"], "hold_s": hold,
+                         "los_3d_hold": runs["3d_hold"][1]["loss_of_separation"]})
     return rows
 
 
@@ -338,6 +372,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--json", default=None)
     ap.add_argument("--fly", action="store_true")
+    ap.add_argument("--encounters-only", action="store_true",
+                    help="only the per-intruder table of the DAIDALUS and MIT LL files, as Markdown")
     a = ap.parse_args(argv)
     sources = find_sources()
     if sources is None:
@@ -345,6 +381,12 @@ def main(argv=None) -> int:
         return 3
     exe = build(sources)
     tmp = cache_dir()
+    if a.encounters_only:
+        rows = encounter_table(exe, sources, tmp)
+        print(markdown_table(rows))
+        if a.json:
+            Path(a.json).write_text(json.dumps(rows, indent=2) + "\n")
+        return 0
     write_config(sources, 50.0, 30.0, 60.0, tmp / "cyl-bench.conf")  # `uavdaa bench`'s decision.daidalus
     out = {"daidalus": str(sources), "files": {}}
     R0f, h0f, Tf = 4000 * FT, 450 * FT, 180.0  # DO-365's cylinder on manned traffic
@@ -366,6 +408,8 @@ def main(argv=None) -> int:
         out["encounters_per_intruder"] = encounter_table(exe, sources, tmp)
     text = json.dumps(out, indent=2)
     print(text)
+    if a.fly:
+        print(markdown_table(out["encounters_per_intruder"]), file=sys.stderr)
     if a.json:
         Path(a.json).write_text(text + "\n")
     return 0
