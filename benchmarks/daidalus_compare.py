@@ -267,7 +267,7 @@ def encounter_table(exe, sources, tmp, *, h0=450 * FT, lookahead=180.0, hold=5.0
         for t, nm, (al, _) in zip(times, names, alerts):
             for n, a in zip(nm, al):
                 if a > 0:
-                    first_alert.setdefault(n, True)
+                    first_alert.setdefault(n, t)
         for v in load_scenario(d).vehicles[1:]:
             rows.append({"file": f.name, "intruder": v.id, "uavdaa_2d_manoeuvres": v.id in runs["2d"][0],
                          "uavdaa_3d_manoeuvres": v.id in runs["3d"][0], "daidalus_alerts": v.id in first_alert,
