@@ -29,10 +29,21 @@ from uavdaa.guidance._kernel import (
     INSIDE,
     RESOLVING,
     dgc_decide,
+    DIM_HORIZONTAL,
+    DIM_NONE,
+    DIM_VERTICAL,
+    WHY_ALL_BLOCKED,
+    WHY_GOAL_ABOVE,
+    WHY_GOAL_BELOW,
+    WHY_NO_VERTICAL,
+    WHY_NONE,
+    dgc_command_3d,
     dgc_decide_3d,
     packed_recognised,
     unpack,
 )
+from uavdaa.geometry.angles import wrap_scalar
+from uavdaa.geometry.arcs import contains_kernel
 
 # the compiled kernel's public face, for callers that run it themselves (the fleet stepper, benchmarks)
 __all__ = ["DGC", "DGCRecord", "dgc_decide", "packed_recognised", "CFG_SIZE", "CFG_DT", "CFG_K", "CFG_R0", "CFG_RC",
@@ -50,6 +61,15 @@ from uavdaa.guidance.base import (
 
 _WARM = [False]
 _NO_COV = np.empty((0, 2, 2))  # no covariance: the kernel uses the isotropic sigmas
+_NONE = np.empty(0)  # no vertical speeds / sigma_z: zeros
+_DIMENSIONS = {DIM_NONE: None, DIM_HORIZONTAL: "horizontal", DIM_VERTICAL: "vertical"}
+_REASONS = {WHY_NONE: None, WHY_ALL_BLOCKED: "every heading blocked", WHY_GOAL_ABOVE: "the goal altitude is above",
+            WHY_GOAL_BELOW: "the goal altitude is below",
+            WHY_NO_VERTICAL: "no vertical speed within the limits frees the waypoint bearing"}
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def _warm_up():
@@ -70,6 +90,10 @@ def _warm_up():
                   np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
                   np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, 0, -1, _NO_COV, np.array([[10.0, 1.0, 0.0]]),
                   np.array([0.0, 0.0, 30.0, 60.0]))
+    dgc_command_3d(np.array([0.0, 0.0, 0.0, 10.0, 300.0, 0.0]), sq, np.array([0.0, 0.0, 10.0, 10.0]),
+                   np.array([0, 4], dtype=np.int64), np.array([100.0]), np.array([[50.0, 1.0]]),
+                   np.array([[-1.0, 0.0]]), np.array([5.0]), cfg, cfg, 0, -1, _NO_COV, np.array([10.0]),
+                   np.array([1.0]), _NONE, np.array([0.0, 0.0, 2.5, 2.5, 30.0, 60.0]), True)
     _WARM[0] = True
 
 
@@ -91,10 +115,10 @@ class DGCRecord(DecisionRecord):
     the order of ``intruder_ids``, and ``recognised`` flags every object (intruders, then polygons).
     """
 
-    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason")
+    __slots__ = ("_theorem_bits", "intruder_ids", "_packed", "dimension", "vertical_speed", "reason", "held")
 
     def __init__(self, time, heading_rate, status, side, packed, defining_object, theorem_bits, intruder_ids,
-                 dimension=None, vertical_speed=None, reason=None):
+                 dimension=None, vertical_speed=None, reason=None, held=None):
         DecisionRecord.__init__(self, time, heading_rate, status, side, defining_object)
         self._theorem_bits = theorem_bits
         self.intruder_ids = intruder_ids
@@ -104,6 +128,9 @@ class DGCRecord(DecisionRecord):
         self.dimension = dimension
         self.vertical_speed = vertical_speed
         self.reason = reason
+        # the resolution hold (``DGC.hold_time``): seconds since the waypoint bearing was last
+        # blocked when this decision repeats the last resolution, else None
+        self.held = held
 
     theta_way = property(lambda self: float(self._packed[0]), doc="Bearing of the waypoint (rad).")
     edge_right = property(lambda self: float(self._packed[1]), doc="Right (clockwise) edge of the component (rad).")
@@ -173,6 +200,8 @@ class DGCRecord(DecisionRecord):
         }
         if self.vertical_speed is not None:  # a 3-D decision
             d.update(dimension=self.dimension, vertical_speed=f(self.vertical_speed), reason=self.reason)
+        if self.held is not None:
+            d["held"] = f(self.held)
         return d
 
     def __repr__(self):
@@ -240,6 +269,14 @@ class DGC(LawBase):
     vertical : bool
         In 3-D, resolve with a vertical-speed command (bounded by the vehicle's limits) when every
         heading is blocked or the goal altitude is above or below; False: horizontal only.
+    hold_time : float
+        Resolution hold (s), an extension (docs/algorithm.md, "The resolution hold"): a resolution,
+        once begun, goes on until the waypoint bearing has been free for ``hold_time``; meanwhile the
+        law keeps its committed side and steers to the heading it last aimed at (in 3-D also the
+        vertical speed of a vertical resolution), released early when that heading is blocked.
+        DAIDALUS's counterpart is its alerting ``hysteresis_time``/``persistence_time`` (5 s and 4 s
+        in its DO-365 configurations). 0 (the default) is the paper's memoryless law; the fleet
+        stepper flies only 0.
 
     Examples
     --------
@@ -266,6 +303,7 @@ class DGC(LawBase):
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
+    hold_time: float = 0.0
 
     def validate(self):
         super().validate()
@@ -273,9 +311,10 @@ class DGC(LawBase):
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
         require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
-        lt = p["lead_time"]
-        if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
-            raise ValueError(f"lead_time: must be a non-negative number of seconds, got {lt!r}")
+        for key in ("lead_time", "hold_time"):
+            lt = p[key]
+            if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
+                raise ValueError(f"{key}: must be a non-negative number of seconds, got {lt!r}")
         for key in ("h0", "lookahead_time"):
             if p[key] is not None:
                 require_positive(p, (key,))
@@ -333,7 +372,7 @@ class DGC(LawBase):
         prev, prev_owner = 0, -1
         if memory is not None and commit:
             # the memory names the defining object by a stable key: ('polygon', j) or ('intruder', id)
-            prev, key = memory
+            prev, key = memory[0], memory[1]  # (side, key) or, with a hold, (side, key, hold)
             if key is not None:
                 if key[0] == "polygon":
                     prev_owner = n + key[1]
@@ -362,76 +401,74 @@ class DGC(LawBase):
         else:
             defining = poly.names[owner - n]
             key = ("polygon", owner - n)
+        mem = (side, key) if status == RESOLVING else None
         if three_d:
             name = "vertical" if dimension == "vertical" else STATUS_NAMES[status]
             record = DGCRecord(own.time, u, name, SIDE_NAMES[side], packed, defining, th, world.intruder_ids,
                                dimension=dimension, vertical_speed=w_cmd, reason=reason)
-            return Command(u, record, (side, key) if status == RESOLVING else None, vertical_speed=w_cmd)
-        record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
-                           world.intruder_ids)
-        return Command(u, record, (side, key) if status == RESOLVING else None)
+            resolved = dimension is not None
+        else:
+            record = DGCRecord(own.time, u, STATUS_NAMES[status], SIDE_NAMES[side], packed, defining, th,
+                               world.intruder_ids)
+            w_cmd, resolved = None, status != CLEAR
+        if self.hold_time > 0.0:
+            return self._hold(own, memory, record, mem, resolved)
+        return Command(u, record, mem, vertical_speed=w_cmd)
+
+    # ------------------------------------------------------------------ the resolution hold
+    def _hold(self, own, memory, record, mem, resolved) -> Command:
+        """The resolution hold (``hold_time`` > 0) on the decision just made (``record``, its memory ``mem``).
+
+        A resolution (the waypoint bearing blocked, or a vertical resolution) is flown as decided and
+        remembered as (side, key, (time, record)). A clear decision less than ``hold_time`` after the
+        last resolution repeats it instead: the same side and edges, the heading it aimed at steered
+        to as the clear law steers to the waypoint (u = K W(target - phi), no overshoot, r_max), and a
+        vertical resolution's vertical speed, unless that heading is now inside a blocked arc. The
+        memory then stays, so the side stays committed if the bearing is blocked again.
+        """
+        if resolved:
+            side, key = mem if mem is not None else (0, None)
+            return Command(record.heading_rate, record, (side, key, (own.time, record)),
+                           vertical_speed=record.vertical_speed)
+        if memory is None or len(memory) < 3:
+            return Command(record.heading_rate, record, None, vertical_speed=record.vertical_speed)
+        t_last, last = memory[2]
+        since = own.time - t_last
+        vertical = last.dimension == "vertical"
+        target = last.target
+        if since >= self.hold_time - 1e-9 or (not vertical and any(
+                contains_kernel(s, ln, target) for s, ln in zip(record._arc_start, record._arc_length))):
+            return Command(record.heading_rate, record, None, vertical_speed=record.vertical_speed)
+        packed = record._packed.copy()
+        if vertical:  # the heading of the clear decision, the vertical speed of the resolution
+            u, w, psi = record.heading_rate, last.vertical_speed, record.psi_d
+        else:
+            psi = float(wrap_scalar(target - own.heading))
+            u = math.copysign(min(self.K * abs(psi), abs(psi) / self.dt), psi)
+            if self.turn_rate_limit is not None:
+                u = min(max(u, -self.turn_rate_limit), self.turn_rate_limit)
+            w = record.vertical_speed
+        packed[1:5] = (last.edge_right, last.edge_left, target, psi)
+        held = DGCRecord(own.time, u, last.status, last.side, packed, last.defining_object, 0, record.intruder_ids,
+                         dimension=last.dimension if w is not None else None, vertical_speed=w,
+                         reason=last.reason, held=since)
+        return Command(u, held, memory, vertical_speed=w)
 
     # ------------------------------------------------------------------ the 3-D extension
     def _command_3d(self, own, world, state, prev, prev_owner, n):
-        """One 3-D decision: the kernel at the nominal vertical speed, then, when that leaves the
-        waypoint bearing blocked and every heading is blocked or the goal altitude is above or below,
-        at the vertical-speed limits (the first that frees the waypoint bearing is flown)."""
+        """One 3-D decision (`dgc_command_3d`, one compiled call): the kernel at the nominal vertical
+        speed, then, when that leaves the waypoint bearing blocked and every heading is blocked or the
+        goal altitude is above or below, at the vertical-speed limits (the first that frees the
+        waypoint bearing is flown). Returns (the kernel's six values), w (m/s), dimension, reason."""
         poly = world.polygons
         z = float(own.altitude)
-        goal_z = float(own.goal_altitude) if own.goal_altitude is not None else z
-        climb, descent = float(own.climb_rate), float(own.descent_rate)
-        e = goal_z - z  # `uavdaa.kinematics.altitude_capture_rate`, on scalars
-        w_nom = max(-descent, min(climb, math.copysign(min(self.K * abs(e), abs(e) / self.dt), e))) if e else 0.0
-        int_vert = np.zeros((n, 3))
-        int_vert[:, 0] = world.intruder_altitudes
-        if world.intruder_vertical_speeds is not None:
-            int_vert[:, 1] = world.intruder_vertical_speeds
-        if world.intruder_sigma_z is not None:
-            int_vert[:, 2] = world.intruder_sigma_z
-        T = float(self.lookahead_time) if self.lookahead_time is not None else np.inf
-        cov = self._covariance(world, n)
-
-        def decide(w, cfg=self._cfg):
-            return dgc_decide_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range,
-                                 world.intruder_positions, world.intruder_velocities, world.intruder_sigma, cfg,
-                                 prev, prev_owner, cov, int_vert, np.array((z, w, float(self.h0), T)))
-
-        plain = self._cfg
-        if self._cfg[CFG_SQUEEZE] > 0.5 and n and self.vertical:
-            # the squeeze rule frees a heading by giving up intruder margin when every heading is
-            # blocked: the law without it tells whether every heading was blocked, and is the same
-            # decision when not (the rule acts only then)
-            plain = self._plain_cfg
-            res = decide(w_nom, plain)
-            all_blocked = res[1] in (ESCAPE, INSIDE)
-            if all_blocked:
-                res = decide(w_nom)
-        else:
-            res = decide(w_nom)
-            all_blocked = res[1] in (ESCAPE, INSIDE)
-        w_cmd, dimension, reason = w_nom, ("horizontal" if res[1] != CLEAR or all_blocked else None), None
-        if (res[1] != CLEAR or all_blocked) and self.vertical:
-            off = goal_z - z
-            if all_blocked or abs(off) > 1e-6:
-                owner = res[3]
-                if not 0 <= owner < n and n:  # no defining intruder (clear after the squeeze): the nearest
-                    owner = int(np.argmin(np.hypot(*(world.intruder_positions - own.position).T)))
-                if 0 <= owner < n:
-                    up_first = z >= int_vert[owner, 0]  # away from the defining intruder
-                else:
-                    up_first = off >= 0
-                cands = [climb, -descent] if up_first else [-descent, climb]
-                if not all_blocked:  # the goal is above or below: only towards it, faster than nominal
-                    cands = [climb if off > 0 else -descent]
-                for w in cands:
-                    if w == 0.0 or w == w_nom:
-                        continue
-                    r2 = decide(w, plain)  # clear without giving up margin
-                    if r2[1] == CLEAR:
-                        res, w_cmd, dimension = r2, w, "vertical"
-                        reason = ("every heading blocked" if all_blocked else
-                                  f"the goal altitude is {'above' if off > 0 else 'below'}")
-                        break
-                if dimension != "vertical":
-                    reason = "no vertical speed within the limits frees the waypoint bearing"
-        return res, w_cmd, dimension, reason
+        vz = np.array((z, float(own.goal_altitude) if own.goal_altitude is not None else z, float(own.climb_rate),
+                       float(own.descent_rate), float(self.h0),
+                       float(self.lookahead_time) if self.lookahead_time is not None else np.inf))
+        vs, sz = world.intruder_vertical_speeds, world.intruder_sigma_z
+        out = dgc_command_3d(state, poly.x, poly.y, poly.offsets, poly.recognition_range, world.intruder_positions,
+                             world.intruder_velocities, world.intruder_sigma, self._cfg, self._plain_cfg, prev,
+                             prev_owner, self._covariance(world, n), _f64(world.intruder_altitudes),
+                             _NONE if vs is None else _f64(vs), _NONE if sz is None else _f64(sz), vz,
+                             bool(self.vertical))
+        return out[:6], out[6], _DIMENSIONS[out[7]], _REASONS[out[8]]
