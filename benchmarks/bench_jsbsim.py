@@ -1,6 +1,6 @@
 """DGC flying a unicycle vs JSBSim aircraft, in calm air and in wind: separation, flight time, losses.
 
-Usage: python benchmarks/bench_jsbsim.py [--quick] [--json FILE]
+Usage: python benchmarks/bench_jsbsim.py [--quick] [--json FILE] [--seeds START --count N] [--models M,...]
 
 The encounters: the paper's single scenario ('paper': three zones, one DGC intruder) and held-out
 draws of the open-sky family of the tests (`uavdaa.envs.EncounterFamily`, seeds 1601-1604 with one
@@ -13,6 +13,11 @@ vehicles are unicycles; '<aircraft>+lead5' adds DGC's look-ahead lead_time = 5 s
 these same encounters among 1.5, 3, 5 and 8 s, so not a held-out figure); 'unicycle-limited' is the unicycle flying that limit (scenario
 ``turn_rate_limit``), the limit without the roll dynamics. Wind: calm, or 10 m/s from 300 deg with moderate turbulence (JSBSim's
 Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
+
+'+kin' rows fly DGC with ``kinematic_bands`` (the bands of the turn at r_max then the straight;
+no parameter to tune). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
+'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``).
 """
 import argparse
 import copy
@@ -60,9 +65,13 @@ def scaled(d, k):
     return d
 
 
-def encounters(quick):
-    out = [("paper", builtin_dict("paper"))]
-    seeds = [(1601, 1), (1602, 1), (1603, 1), (1604, 1), (1605, 2), (1606, 2)]
+def encounters(quick, start=None, count=None):
+    if start is not None:
+        seeds = [(start + j, 1 if j < count // 2 else 2) for j in range(count)]
+        out = []
+    else:
+        out = [("paper", builtin_dict("paper"))]
+        seeds = [(1601, 1), (1602, 1), (1603, 1), (1604, 1), (1605, 2), (1606, 2)]
     for seed, n in seeds[: 2 if quick else None]:
         out.append((f"family-{seed}", EncounterFamily(intruders=n)(np.random.default_rng(seed))))
     return out
@@ -74,16 +83,32 @@ def configs():
         # the unicycle with the aircraft's turn-rate limit (the law's and the vehicle's): the limit alone,
         # without roll dynamics
         yield aircraft, V, "unicycle-limited", None
+        yield aircraft, V, "unicycle-limited+kin", None
         for knows in (True, False):
             yield aircraft, V, aircraft, {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": knows}
-        # the limit known and DGC's look-ahead (lead_time, s)
+        # the limit known and DGC's look-ahead (lead_time, s), or its kinematic bands
         yield aircraft, V, f"{aircraft}+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
+        yield aircraft, V, f"{aircraft}+kin", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
+        yield aircraft, V, f"{aircraft}+kin+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
+                                                          "law_knows_limit": True}
 
 
-def run(quick=False):
+def overrides(model):
+    """DGC's parameters of a row's model (None: as built)."""
+    o = {}
+    if "+lead" in model:
+        o["lead_time"] = LEAD
+    if "+kin" in model:
+        o["kinematic_bands"] = True
+    return o or None
+
+
+def run(quick=False, start=None, count=None, models=None):
     rows = []
-    for name, base in encounters(quick):
+    for name, base in encounters(quick, start, count):
         for aircraft, V, model, dyn in configs():
+            if models is not None and model not in models:
+                continue
             k = V / PAPER_SPEED
             for wname, wind in WINDS.items():
                 d = scaled(base, k)
@@ -91,10 +116,10 @@ def run(quick=False):
                     d["parameters"]["wind"] = wind
                 if dyn is not None:
                     d["vehicles"][0]["dynamics"] = dyn
-                if model == "unicycle-limited":
+                if model.startswith("unicycle-limited"):
                     d["parameters"]["turn_rate_limit"] = G * math.tan(math.radians(30.0)) / V
                 t0 = time.perf_counter()
-                res = simulate(d, seed=0, law_overrides={"lead_time": LEAD} if "+lead" in model else None)
+                res = simulate(d, seed=0, law_overrides=overrides(model))
                 m = res.metrics()
                 resolving = [r for r in res.records if r.status == "resolving"]
                 rows.append({
@@ -122,7 +147,7 @@ def summary(rows):
     for scale, model, known, air in keys:
         rs = [r for r in rows if (r["scale"], r["model"], r["limit_known"], r["air"]) == (scale, model, known, air)]
         tol = 0.02 if air == "calm" else 0.05
-        kept = [r for r in rs if uni[(r["encounter"], scale, air)]["min_sep_R0"] >= 1.0]
+        kept = [r for r in rs if (r["encounter"], scale, air) in uni and uni[(r["encounter"], scale, air)]["min_sep_R0"] >= 1.0]
         short = [r["encounter"] for r in kept if r["min_sep_R0"] < 1.0 - tol]
         out.append({"scale": scale, "model": model, "limit_known": known, "air": air, "runs": len(rs),
                     "los": sum(r["los"] for r in rs), "worst_min_sep_R0": min(r["min_sep_R0"] for r in rs),
@@ -137,8 +162,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the paper and two family draws")
     ap.add_argument("--json", help="write the rows and the summary here")
+    ap.add_argument("--seeds", type=int, metavar="START", help="held-out family draws from this seed (with --count)")
+    ap.add_argument("--count", type=int, default=20, help="how many held-out draws (default 20)")
+    ap.add_argument("--models", help="comma-separated ownship models to fly (default all)")
     a = ap.parse_args(argv)
-    rows = run(a.quick)
+    if a.count < 1:
+        ap.error("--count: must be at least 1")
+    models = None if a.models is None else set(a.models.split(","))
+    rows = run(a.quick, a.seeds, a.count if a.seeds is not None else None, models)
     summ = summary(rows)
     print("| scale | ownship | limit known | air | runs | LoS | worst min/R0 | mean min/R0 | mean flight s | Thm 3 share | within goal |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

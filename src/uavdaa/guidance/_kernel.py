@@ -397,14 +397,192 @@ def yielded_radius(Rp, R0, give):
     return R0 * max(0.0, 2.0 - give)
 
 
+# ---------------------------------------------------------------- kinematic bands (a turn-rate limit)
+# DAIDALUS's kinematic horizontal direction bands (vendor/daidalus C++/src/DaidalusDirBands.cpp,
+# `trajectory`: a turn at the turn rate, or at the rate of the bank angle, `ProjectedKinematics::turn`;
+# C++/src/DaidalusIntegerBands.cpp, `CD_future_traj` and `kinematic_first_los_step`): a direction is
+# blocked when the path that turns at the rate limit from the current direction to it and then flies
+# straight loses separation, during the turn or after it.
+KIN_STEP = math.radians(0.5)  # heading grid of the kinematic bands (rad); DAIDALUS's default step is 1 deg
+KIN_TURN_STEP = math.radians(0.25)  # angle turned between the samples of the turn (rad)
+KIN_REFINE = 14  # bisection steps on each band edge: KIN_STEP / 2^14, about 5e-7 rad
+KIN_MAX_ARCS = 4  # more pieces are merged across their smallest gaps (blocking more, never less)
+
+
+@numba.njit(cache=True)
+def _turn_offset(V, phi, r, t):
+    """Displacement (m) after turning at the signed rate ``r`` (rad/s, > 0 left) for ``t`` s from heading ``phi``."""
+    if r == 0.0:
+        return V * t * math.cos(phi), V * t * math.sin(phi)
+    a = phi + r * t
+    return V / r * (math.sin(a) - math.sin(phi)), V / r * (math.cos(phi) - math.cos(a))
+
+
+@numba.njit(cache=True)
+def _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t):
+    """Separation left (m, < 0: lost) with the own ship displaced by (dx, dy) at time t (s): from the
+    intruder predicted at constant velocity (``rx, ry`` relative, ``vix, viy`` its velocity) less Rb,
+    or from the zone's boundary less Rb (negative inside)."""
+    if is_poly:
+        qx = px + dx
+        qy = py + dy
+        d, _, _ = distance_kernel(qx, qy, xs, ys)
+        if inside_kernel(qx, qy, xs, ys):
+            return -d - Rb
+        return d - Rb
+    return math.hypot(rx + vix * t - dx, ry + viy * t - dy) - Rb
+
+
+@numba.njit(cache=True)
+def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r):
+    """First time (s) at which the turn at the signed rate ``r`` through pi loses separation (inf: never)."""
+    w = abs(r)
+    n = int(math.ceil(math.pi / KIN_TURN_STEP))
+    h = math.pi / n / w
+    for k in range(1, n + 1):
+        t = k * h
+        dx, dy = _turn_offset(V, phi, r, t)
+        if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t) < 0.0:
+            lo = t - h
+            hi = t
+            for _ in range(KIN_REFINE):
+                mid = 0.5 * (lo + hi)
+                dx, dy = _turn_offset(V, phi, r, mid)
+                if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, mid) < 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            return hi
+    return np.inf
+
+
+@numba.njit(cache=True)
+def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right):
+    """Whether the heading phi + delta is blocked: the turn of ``delta`` (rad, > 0 left) at ``r_max``
+    loses separation (its first loss ``t_left``/``t_right``), or the straight after it does (an
+    intruder's closest approach; a zone's band of eqs. 7-8 from the turned position)."""
+    t1 = abs(delta) / r_max
+    if t1 >= (t_left if delta > 0.0 else t_right):
+        return True
+    dx, dy = _turn_offset(V, phi, math.copysign(r_max, delta), t1)
+    th = phi + delta
+    if is_poly:
+        start, length, _, _, _, inside = polygon_band(px + dx, py + dy, xs, ys, Rb)
+        return inside or contains_kernel(start, length, th)
+    return _closest_within(rx + vix * t1 - dx, ry + viy * t1 - dy, vix - V * math.cos(th), viy - V * math.sin(th),
+                           np.inf) < Rb
+
+
+@numba.njit(cache=True)
+def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, out_s, out_l):
+    """Own headings blocked for a vehicle that turns at most at ``r_max`` (rad/s): the kinematic band.
+
+    Heading phi + delta (delta in [-pi, pi], > 0 left) is blocked when the path that turns at r_max
+    from ``phi`` by delta, the shorter way, and then flies straight loses separation, during the turn
+    or after it (DAIDALUS's kinematic direction bands, `_kin_blocked`). Against an intruder
+    (``is_poly`` False; ``rx, ry`` its position relative to the own ship, ``vix, viy`` its velocity,
+    flown at constant velocity, ``Rb`` its band radius); against a zone (``is_poly`` True; the own
+    position ``px, py``, the polygon ``xs, ys``, ``Rb`` = R0). With delta 0 the straight is the
+    instantaneous band's (`intruder_band`, `polygon_band`). Sampled every `KIN_STEP` with every edge
+    bisected to `KIN_STEP` / 2^`KIN_REFINE`, the turn every `KIN_TURN_STEP`: a blocked piece
+    narrower than the step may be missed. Writes up to `KIN_MAX_ARCS` arcs (start, length) and
+    returns the count.
+    """
+    if not (V > 0.0) or not (r_max > 0.0):
+        return 0
+    t_left = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max)
+    t_right = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, -r_max)
+    m = int(round(TWO_PI / KIN_STEP))
+    h = TWO_PI / m
+    rs = np.empty(m + 2)
+    re = np.empty(m + 2)
+    nr = 0
+    prev = _kin_blocked(is_poly, -math.pi, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right)
+    start = -math.pi
+    for k in range(1, m + 1):
+        d = -math.pi + k * h
+        if k == m:
+            d = math.pi
+        b = _kin_blocked(is_poly, d, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right)
+        if b == prev:
+            continue
+        lo = d - h
+        hi = d
+        for _ in range(KIN_REFINE):
+            mid = 0.5 * (lo + hi)
+            if _kin_blocked(is_poly, mid, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left,
+                            t_right) == prev:
+                lo = mid
+            else:
+                hi = mid
+        edge = 0.5 * (lo + hi)
+        if b:
+            start = edge
+        else:
+            rs[nr] = start
+            re[nr] = edge
+            nr += 1
+        prev = b
+    if prev:
+        rs[nr] = start
+        re[nr] = math.pi
+        nr += 1
+    if nr == 0:
+        return 0
+    if nr == 1 and rs[0] <= -math.pi and re[0] >= math.pi:
+        out_s[0] = -math.pi
+        out_l[0] = TWO_PI
+        return 1
+    if nr > 1 and rs[0] <= -math.pi and re[nr - 1] >= math.pi:  # a piece over delta = pi
+        rs[0] = rs[nr - 1] - TWO_PI
+        nr -= 1
+    while nr > KIN_MAX_ARCS:  # merge across the smallest gap
+        best = 0
+        bg = np.inf
+        for q in range(nr - 1):
+            if rs[q + 1] - re[q] < bg:
+                bg = rs[q + 1] - re[q]
+                best = q
+        re[best] = re[best + 1]
+        for q in range(best + 1, nr - 1):
+            rs[q] = rs[q + 1]
+            re[q] = re[q + 1]
+        nr -= 1
+    for q in range(nr):
+        out_s[q] = wrap_scalar(phi + rs[q])
+        out_l[q] = re[q] - rs[q]
+    return nr
+
+
+@numba.njit(cache=True)
+def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end):
+    """Least distance (m) to the intruder over [0, t_end] along the turn of delta at r_max then the straight."""
+    t1 = min(abs(delta) / r_max, t_end)
+    r = math.copysign(r_max, delta)
+    n = int(math.ceil(abs(delta) / KIN_TURN_STEP))
+    best = math.hypot(rx, ry)
+    for k in range(1, n + 1):
+        t = t1 * k / n
+        dx, dy = _turn_offset(V, phi, r, t)
+        best = min(best, math.hypot(rx + vix * t - dx, ry + viy * t - dy))
+    if t_end > t1:
+        dx, dy = _turn_offset(V, phi, r, t1)
+        th = phi + delta
+        best = min(best, _closest_within(rx + vix * t1 - dx, ry + viy * t1 - dy, vix - V * math.cos(th),
+                                         viy - V * math.sin(th), t_end - t1))
+    return best
+
+
 @numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb):
+                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0):
     """Bands of the recognised intruders with band radius `yielded_radius` (Rp for ``give`` 0).
 
     Writes from index 0 of b_s/b_l/b_o and the intruders' entries of the per-object arrays; returns
     the number of bands. ``o_ta``/``o_tb`` are each intruder's window of vertical conflict (s): 0 and
     inf in 2-D (the paper's band); an empty window (ta > tb) blocks nothing (`intruder_band_window`).
+    ``r_kin`` > 0 (rad/s): the 2-D bands are the kinematic bands of that turn-rate limit
+    (`kinematic_band`; an intruder within its band radius keeps the instantaneous band).
     """
     ux = math.cos(theta_way) * V
     uy = math.sin(theta_way) * V
@@ -430,6 +608,9 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
             if ta > tb:
                 o_clear[i] = np.inf  # vertically clear over the look-ahead: no object to escape from
                 o_inside[i] = False
+        elif r_kin > 0.0 and R > Rb:
+            no_xy = np.empty(0)  # no polygon: the kinematic band of an intruder
+            k = kinematic_band(False, rx, ry, vix, viy, Rb, px, py, no_xy, no_xy, V, phi, r_kin, tmp_s, tmp_l)
         else:
             k = intruder_band(rx, ry, vix, viy, V, Rb, tmp_s, tmp_l)
         for q in range(k):
@@ -445,6 +626,9 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
             if windowed:
                 t_way = min(tb, max(0.0, R_way - capture_radius) / V)
                 dmin = _closest_between(rx, ry, vix - ux, viy - uy, ta, t_way) if ta <= t_way else np.inf
+            elif r_kin > 0.0 and R > Rb:  # along the turn to the waypoint bearing and the straight after it
+                dmin = _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_kin, wrap_scalar(theta_way - phi),
+                                           max(0.0, R_way - capture_radius) / V)
             else:
                 dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
             if dmin > Rb:
@@ -460,7 +644,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                   int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
-                  rec_time=0.0):
+                  rec_time=0.0, r_kin=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -471,14 +655,17 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     intruder's [altitude, vertical speed, sigma_z] and ``own_vert`` [altitude, vertical speed, h0,
     look-ahead] in 3-D; an ``int_vert`` with fewer rows is the paper's 2-D case. ``rec_time`` (s),
     when positive, also recognises an intruder beyond ``int_rc`` whose closest horizontal approach
-    is at most that far ahead (recognition by time, as DAIDALUS's look-ahead).
+    is at most that far ahead (recognition by time, as DAIDALUS's look-ahead). ``r_kin`` > 0 (rad/s):
+    the 2-D bands of the intruders and the zones are the kinematic bands of that turn-rate limit
+    (`kinematic_band`); 0 the instantaneous bands of the paper.
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
     M = N + J
-    b_s = np.empty(4 * N + J)
-    b_l = np.empty(4 * N + J)
-    b_o = np.empty(4 * N + J, dtype=np.int64)
+    nbuf = 4 * N + (KIN_MAX_ARCS * J if r_kin > 0.0 else J)
+    b_s = np.empty(nbuf)
+    b_l = np.empty(nbuf)
+    b_o = np.empty(nbuf, dtype=np.int64)
     o_Rlo = np.zeros(M)
     o_Rhi = np.zeros(M)
     o_Rb = np.zeros(M)
@@ -541,7 +728,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_Rlo[i] = R
         o_Rhi[i] = R
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, 0.0,
-                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb)
+                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin)
     nb_int = nb
     for j in range(J):
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
@@ -561,6 +748,14 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_inside[o] = inside or dist <= R0
         o_ahead[o] = contains_kernel(start, length, phi)
         if not inside and R_way + capture_radius < dist - R0:
+            continue
+        if r_kin > 0.0 and not (inside or dist <= R0):
+            k = kinematic_band(True, 0.0, 0.0, 0.0, 0.0, R0, px, py, xs, ys, V, phi, r_kin, tmp_s, tmp_l)
+            for q in range(k):
+                b_s[nb] = tmp_s[q]
+                b_l[nb] = tmp_l[q]
+                b_o[nb] = o
+                nb += 1
             continue
         b_s[nb] = start
         b_l[nb] = length
@@ -628,8 +823,10 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD) = range(13)
-CFG_SIZE = 13
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC) = range(14)
+CFG_SIZE = 14
+# CFG_KINEMATIC: 1 the bands are the kinematic bands of the turn-rate limit CFG_RMAX (`kinematic_band`),
+# 0 (or no limit) the paper's instantaneous bands.
 # CFG_LOOKAHEAD: 0 recognition by range alone; > 0 also by time to the closest approach (s)
 # CFG_PROB: 0 the paper's eq. (3) with sqrt(sigma_x sigma_y), 1 the exact Pc of the full covariance.
 # CFG_SQUEEZE: 0 escape from the nearest object when every heading is blocked, 1 keep the zones and
@@ -663,7 +860,7 @@ def _turn_away(px, py, phi, psi, R0, N, o_rec, o_clear, poly_x, poly_y, poly_off
 
 @numba.njit(cache=True)
 def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb):
+                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin):
     """All bands with the intruders' radii given up by ``give`` (the polygons' bands unchanged)."""
     N = int_pos.shape[0]
     n_poly = b_s.shape[0] - nb_int
@@ -671,7 +868,8 @@ def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp
     y_l = np.empty(4 * N + n_poly)
     y_o = np.empty(4 * N + n_poly, dtype=np.int64)
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                         y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(4), np.empty(4), o_ta, o_tb)
+                         y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(4), np.empty(4), o_ta, o_tb,
+                         r_kin)
     for q in range(n_poly):
         y_s[nb + q] = b_s[nb_int + q]
         y_l[nb + q] = b_l[nb_int + q]
@@ -736,12 +934,13 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     edge_margin = cfg[CFG_MARGIN]
     dt = cfg[CFG_DT]
     r_max = cfg[CFG_RMAX]
+    r_kin = r_max if cfg[CFG_KINEMATIC] > 0.5 else 0.0
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
-                           cfg[CFG_LOOKAHEAD])
+                           cfg[CFG_LOOKAHEAD], r_kin)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way
@@ -755,24 +954,24 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
         R_way = math.hypot(wx - px, wy - py)
         cap = cfg[CFG_CAPTURE]
         y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap, 2.0,
-                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
+                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
         if _all_blocked(y_s, y_l, y_o, theta_way):
             zones_only = True
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
+                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
         else:
             lo = 0.0
             hi = 2.0
             for _ in range(_YIELD_STEPS):
                 mid = 0.5 * (lo + hi)
                 y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0,
-                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
+                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
                 if _all_blocked(y_s, y_l, y_o, theta_way):
                     lo = mid
                 else:
                     hi = mid
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb)
+                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
             for i in range(N):
                 if o_rec[i]:
                     o_Rp[i] = o_Rb[i]  # the record shows the radius flown

@@ -14,6 +14,7 @@ from uavdaa.guidance._kernel import (
     CFG_DT,
     CFG_HYST,
     CFG_K,
+    CFG_KINEMATIC,
     CFG_LOOKAHEAD,
     CFG_MARGIN,
     CFG_PROB,
@@ -230,6 +231,15 @@ class DGC(LawBase):
         the band will have when the turn is under way (docs/dynamics.md). The record's R_d, V_d and
         Theorem 3 are those of the placed intruders. 0 (the default) is the paper's law; the fleet
         stepper flies only 0.
+    kinematic_bands : bool
+        Bands of a vehicle that cannot turn at once: with ``turn_rate_limit`` r_max, heading phi + d
+        is blocked when the path that turns from the current heading phi by d (the shorter way) at
+        r_max and then flies straight loses separation, during the turn or after it, against every
+        perceived intruder flown at constant velocity and every zone (DAIDALUS's kinematic direction
+        bands with its ``turn_rate``; docs/dynamics.md). The edge aimed at is then one the vehicle
+        can reach at its limit. False (the default) is the paper's instantaneous bands; without a
+        ``turn_rate_limit`` the bands are the instantaneous ones (as DAIDALUS with turn rate and bank
+        angle 0). 2-D only. The fleet stepper flies it (the compiled kernel's).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -263,6 +273,7 @@ class DGC(LawBase):
     probability: str = "paper"
     squeeze: str = "keep-zones"
     lead_time: float = 0.0
+    kinematic_bands: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -276,6 +287,10 @@ class DGC(LawBase):
         lt = p["lead_time"]
         if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
             raise ValueError(f"lead_time: must be a non-negative number of seconds, got {lt!r}")
+        if not isinstance(p["kinematic_bands"], bool):
+            raise ValueError(f"kinematic_bands: must be true or false, got {p['kinematic_bands']!r}")
+        if p["kinematic_bands"] and p["h0"] is not None:
+            raise ValueError("kinematic_bands: the kinematic bands are 2-D; not with h0 (the 3-D law)")
         for key in ("h0", "lookahead_time"):
             if p[key] is not None:
                 require_positive(p, (key,))
@@ -299,6 +314,7 @@ class DGC(LawBase):
         cfg[CFG_PROB] = 1.0 if p["probability"] == "exact" else 0.0
         cfg[CFG_SQUEEZE] = 1.0 if p["squeeze"] == "keep-zones" else 0.0
         cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
+        cfg[CFG_KINEMATIC] = 1.0 if p["kinematic_bands"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
