@@ -17,7 +17,9 @@ Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
 '+kin' rows fly DGC with ``kinematic_bands`` (the bands of the turn at r_max then the straight;
 no parameter to tune). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
-'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``).
+'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
+sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: perfect positions).
+``--json`` is rewritten after every encounter ("complete": false until the end).
 """
 import argparse
 import copy
@@ -103,15 +105,20 @@ def overrides(model):
     return o or None
 
 
-def run(quick=False, start=None, count=None, models=None):
+def run(quick=False, start=None, count=None, models=None, sigma=None, progress=None):
+    """The rows; ``progress(rows)`` is called after every encounter (to save what is done)."""
     rows = []
     for name, base in encounters(quick, start, count):
+        if progress is not None and rows:
+            progress(rows)
         for aircraft, V, model, dyn in configs():
             if models is not None and model not in models:
                 continue
             k = V / PAPER_SPEED
             for wname, wind in WINDS.items():
                 d = scaled(base, k)
+                if sigma is not None:  # the sensor's sigma at the paper's scale (m), scaled
+                    d["parameters"].setdefault("sensor", {})["sigma"] = sigma * k
                 if wind is not None:
                     d["parameters"]["wind"] = wind
                 if dyn is not None:
@@ -165,22 +172,45 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, metavar="START", help="held-out family draws from this seed (with --count)")
     ap.add_argument("--count", type=int, default=20, help="how many held-out draws (default 20)")
     ap.add_argument("--models", help="comma-separated ownship models to fly (default all)")
+    ap.add_argument("--sigma", type=float, help="sensor position sigma at the paper's scale (m; default the "
+                                                "encounter's, 50 m), scaled by k like every length")
+    ap.add_argument("--from-json", nargs="+", metavar="FILE",
+                    help="fly nothing: print the table of the rows saved in these files (merged)")
     a = ap.parse_args(argv)
+    if a.from_json:
+        rows = []
+        for path in a.from_json:
+            with open(path) as f:
+                rows += json.load(f)["rows"]
+        print_table(summary(rows))
+        return 0
     if a.count < 1:
         ap.error("--count: must be at least 1")
+    if a.sigma is not None and not a.sigma >= 0:
+        ap.error("--sigma: must be a non-negative number of metres")
     models = None if a.models is None else set(a.models.split(","))
-    rows = run(a.quick, a.seeds, a.count if a.seeds is not None else None, models)
+
+    def save(rows):
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump({"rows": rows, "summary": summary(rows), "complete": False}, f, indent=1)
+
+    rows = run(a.quick, a.seeds, a.count if a.seeds is not None else None, models, a.sigma, save)
     summ = summary(rows)
+    print_table(summ)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"rows": rows, "summary": summ, "complete": True}, f, indent=1)
+    return 0
+
+
+def print_table(summ):
     print("| scale | ownship | limit known | air | runs | LoS | worst min/R0 | mean min/R0 | mean flight s | Thm 3 share | within goal |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for s in summ:
         print(f"| {s['scale']} | {s['model']} | {'-' if s['limit_known'] is None else s['limit_known']} | {s['air']} | "
               f"{s['runs']} | {s['los']} | {s['worst_min_sep_R0']:.3f} | {s['mean_min_sep_R0']:.3f} | "
               f"{s['mean_flight_time_s']:.1f} | {s['theorem3_share']:.2f} | {s['goal_kept']} {' '.join(s['short_of_goal'])} |")
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump({"rows": rows, "summary": summ}, f, indent=1)
-    return 0
 
 
 if __name__ == "__main__":

@@ -165,7 +165,7 @@ def test_dgc_lead_time_must_be_seconds(bad):
         DGC(lead_time=bad)
 
 
-def test_fleet_refuses_a_lead_time():
+def test_fleet_flies_a_lead_time():
+    """The lead is the compiled kernel's: the fleet stepper flies it (tests/sim/test_engines_agree.py)."""
     d = _scenario()
-    assert "DGC lead_time 5 s" in fleet_unsupported(scenario_from_dict(d), law_overrides={"lead_time": 5.0})
-    assert fleet_unsupported(scenario_from_dict(d)) is None
+    assert fleet_unsupported(scenario_from_dict(d), law_overrides={"lead_time": 5.0}) is None

@@ -117,3 +117,48 @@ def test_zero_turn_is_the_instantaneous_band():
     assert len(kin) == len(inst) == 1
     assert kin[0][0] == pytest.approx(inst[0][0], abs=1e-3)
     assert kin[0][1] == pytest.approx(inst[0][1], abs=1e-3)
+
+
+def test_the_option_is_checked():
+    from uavdaa import DGC
+    with pytest.raises(ValueError, match="kinematic_bands: must be true or false"):
+        DGC(kinematic_bands=1)
+    with pytest.raises(ValueError, match="kinematic_bands: the kinematic bands are 2-D"):
+        DGC(kinematic_bands=True, h0=30.0)
+
+
+def test_dgc_aims_at_a_heading_its_limit_reaches():
+    """A resolving decision's target is outside the kinematic band: the turn at r_max to it and the
+    straight after it keep the band radius from the intruder (the sampled path of the oracle)."""
+    from uavdaa import DGC
+    from uavdaa.guidance.base import OwnState, Perception
+    r_max, V = 0.135, 42.0
+    law = DGC(R0=150.0, recognition_range_intruder=900.0, turn_rate_limit=r_max, kinematic_bands=True,
+              edge_margin=0.03)
+    inst = DGC(R0=150.0, recognition_range_intruder=900.0, turn_rate_limit=r_max)
+    rng = np.random.default_rng(7)
+    checked = inst_short = 0
+    for _ in range(12):
+        b = rng.uniform(-0.6, 0.6)
+        R = rng.uniform(500, 850)
+        q = np.array([R * math.cos(b), R * math.sin(b)])
+        v = -42.0 * np.array([math.cos(b + rng.uniform(-0.5, 0.5)), math.sin(b + rng.uniform(-0.5, 0.5))])
+        own = OwnState(position=np.zeros(2), heading=0.0, speed=V, goal=np.array([3000.0, 0.0]), time=0.0)
+        world = Perception(intruder_positions=q[None, :], intruder_velocities=v[None, :],
+                           intruder_sigma=np.zeros(1), intruder_ids=("b",))
+        cmd = law.command(own, world)
+        rec = cmd.record
+        if rec.status != "resolving":
+            continue
+        Rb = rec.protected_radius[0]
+        delta = rec.psi_d
+        t, pos = own_path(0.0, V, r_max, delta, 300.0)
+        d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
+        assert d.min() >= Rb - TOL, (rec, d.min(), Rb)
+        checked += 1
+        irec = inst.command(own, world).record  # the paper's bands: the edge of the band as it is now
+        t, pos = own_path(0.0, V, r_max, irec.psi_d, 300.0)
+        d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
+        inst_short += d.min() < Rb - TOL
+    assert checked >= 6
+    assert inst_short >= 1  # the instantaneous edge is not always reachable at r_max

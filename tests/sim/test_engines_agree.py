@@ -157,3 +157,24 @@ def test_the_fleet_engine_refuses_by_name():
 def test_simulate_takes_a_scenario_not_a_name():
     with pytest.raises(TypeError, match="load_scenario"):
         simulate("paper")
+
+
+@pytest.mark.parametrize("over", [{"kinematic_bands": True}, {"lead_time": 3.0},
+                                  {"kinematic_bands": True, "lead_time": 3.0}])
+def test_kinematic_bands_and_lead_fly_alike(over):
+    """DGC's kinematic bands and lead live in the compiled kernel: both engines fly them step for step."""
+    d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {
+        "time_limit": 80.0, "turn_rate_limit": 0.2, "sensor": {"sigma": 20.0}},
+        "obstacles": [{"name": "z", "vertices": _box(60, -40, 90, 70, 0.4)}],
+        "vehicles": [{"id": "own", "start": [-400, 0], "goal": [400, 10], "speed": 14.0},
+                     {"id": "b", "start": [300, -300], "goal": [-300, 300], "speed": 14.0},
+                     {"id": "c", "start": [350, 60], "goal": [-350, 0], "speed": 14.0}]}
+    sc = scenario_from_dict(d)
+    kw = dict(seed=4, law_overrides=over)
+    assert fleet_unsupported(sc, law_overrides=kw["law_overrides"]) is None
+    e = simulate(sc, engine="step", **kw)
+    f = simulate_fleet(sc, record=True, **kw)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    plain = simulate(sc, engine="step", seed=4)
+    assert not np.array_equal(plain.commands, e.commands)  # the options change the flight

@@ -823,8 +823,9 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC) = range(14)
-CFG_SIZE = 14
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD) = range(15)
+CFG_SIZE = 15
+# CFG_LEAD: DGC's lead_time (s), 2-D only: each intruder is placed at p_i + (v_i - v_own) lead_time.
 # CFG_KINEMATIC: 1 the bands are the kinematic bands of the turn-rate limit CFG_RMAX (`kinematic_band`),
 # 0 (or no limit) the paper's instantaneous bands.
 # CFG_LOOKAHEAD: 0 recognition by range alone; > 0 also by time to the closest approach (s)
@@ -937,6 +938,17 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     r_kin = r_max if cfg[CFG_KINEMATIC] > 0.5 else 0.0
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
+    lead = cfg[CFG_LEAD]
+    if lead > 0.0 and N > 0 and not (int_vert.shape[0] == N):
+        # the lead (2-D): every intruder where it will be relative to the own ship after `lead` s of
+        # both holding their velocities (docs/dynamics.md)
+        vox = V * math.cos(phi)
+        voy = V * math.sin(phi)
+        led = np.empty((N, 2))
+        for i in range(N):
+            led[i, 0] = int_pos[i, 0] + (int_vel[i, 0] - vox) * lead
+            led[i, 1] = int_pos[i, 1] + (int_vel[i, 1] - voy) * lead
+        int_pos = led
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,

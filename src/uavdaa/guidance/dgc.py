@@ -15,6 +15,7 @@ from uavdaa.guidance._kernel import (
     CFG_HYST,
     CFG_K,
     CFG_KINEMATIC,
+    CFG_LEAD,
     CFG_LOOKAHEAD,
     CFG_MARGIN,
     CFG_PROB,
@@ -229,8 +230,8 @@ class DGC(LawBase):
         perceived intruder is placed where it will be relative to the own ship after ``lead_time`` of
         both holding their velocities, p_i + (v_i - v_own) lead_time, so the edge aimed at is the one
         the band will have when the turn is under way (docs/dynamics.md). The record's R_d, V_d and
-        Theorem 3 are those of the placed intruders. 0 (the default) is the paper's law; the fleet
-        stepper flies only 0.
+        Theorem 3 are those of the placed intruders. 0 (the default) is the paper's law. 2-D only
+        (the 3-D law ignores it); in the compiled kernel, so the fleet stepper flies it too.
     kinematic_bands : bool
         Bands of a vehicle that cannot turn at once: with ``turn_rate_limit`` r_max, heading phi + d
         is blocked when the path that turns from the current heading phi by d (the shorter way) at
@@ -315,6 +316,7 @@ class DGC(LawBase):
         cfg[CFG_SQUEEZE] = 1.0 if p["squeeze"] == "keep-zones" else 0.0
         cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
         cfg[CFG_KINEMATIC] = 1.0 if p["kinematic_bands"] else 0.0
+        cfg[CFG_LEAD] = float(p["lead_time"])
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
@@ -355,10 +357,7 @@ class DGC(LawBase):
                     prev_owner = n + key[1]
                 elif key[1] in world.intruder_ids:
                     prev_owner = world.intruder_ids.index(key[1])
-        int_pos = world.intruder_positions
-        if self.lead_time > 0.0 and n:
-            v_own = own.speed * np.array((np.cos(own.heading), np.sin(own.heading)))
-            int_pos = int_pos + (world.intruder_velocities - v_own) * self.lead_time
+        int_pos = world.intruder_positions  # the lead (cfg[CFG_LEAD]) is the kernel's
         three_d = self.h0 is not None and own.altitude is not None and world.intruder_altitudes is not None
         if three_d:
             (u, status, side, owner, th, packed), w_cmd, dimension, reason = self._command_3d(

@@ -557,8 +557,6 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
         if _fleet_code(law) is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
-        if getattr(law, "lead_time", 0.0):
-            return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC lead_time {law.lead_time:g} s (the step loop has it)"
     own_filter = sc.parameters.sensor.filter
     if own_filter not in FLEET_FILTERS and any(c == LAW_PSO and v.sees == "all" for c, v in
                                                zip(map(_fleet_code, resolved.objects), sc.vehicles)):
