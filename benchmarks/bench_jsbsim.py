@@ -18,7 +18,8 @@ Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
 no parameter to tune). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
-sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: perfect positions).
+sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
+``--filter F`` its filter ('lowpass-predict': no lag; with --sigma 0, perfect perception).
 ``--json`` is rewritten after every encounter ("complete": false until the end).
 """
 import argparse
@@ -105,7 +106,7 @@ def overrides(model):
     return o or None
 
 
-def run(quick=False, start=None, count=None, models=None, sigma=None, progress=None):
+def run(quick=False, start=None, count=None, models=None, sigma=None, progress=None, filter=None):
     """The rows; ``progress(rows)`` is called after every encounter (to save what is done)."""
     rows = []
     for name, base in encounters(quick, start, count):
@@ -119,6 +120,8 @@ def run(quick=False, start=None, count=None, models=None, sigma=None, progress=N
                 d = scaled(base, k)
                 if sigma is not None:  # the sensor's sigma at the paper's scale (m), scaled
                     d["parameters"].setdefault("sensor", {})["sigma"] = sigma * k
+                if filter is not None:
+                    d["parameters"].setdefault("sensor", {})["filter"] = filter
                 if wind is not None:
                     d["parameters"]["wind"] = wind
                 if dyn is not None:
@@ -174,6 +177,8 @@ def main(argv=None):
     ap.add_argument("--models", help="comma-separated ownship models to fly (default all)")
     ap.add_argument("--sigma", type=float, help="sensor position sigma at the paper's scale (m; default the "
                                                 "encounter's, 50 m), scaled by k like every length")
+    ap.add_argument("--filter", help="the sensor filter of every vehicle (default the encounter's, 'lowpass'; "
+                                     "'lowpass-predict' has no lag)")
     ap.add_argument("--from-json", nargs="+", metavar="FILE",
                     help="fly nothing: print the table of the rows saved in these files (merged)")
     a = ap.parse_args(argv)
@@ -195,7 +200,7 @@ def main(argv=None):
             with open(a.json, "w") as f:
                 json.dump({"rows": rows, "summary": summary(rows), "complete": False}, f, indent=1)
 
-    rows = run(a.quick, a.seeds, a.count if a.seeds is not None else None, models, a.sigma, save)
+    rows = run(a.quick, a.seeds, a.count if a.seeds is not None else None, models, a.sigma, save, a.filter)
     summ = summary(rows)
     print_table(summ)
     if a.json:
