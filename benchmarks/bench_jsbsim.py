@@ -14,8 +14,8 @@ these same encounters among 1.5, 3, 5 and 8 s, so not a held-out figure); 'unicy
 ``turn_rate_limit``), the limit without the roll dynamics. Wind: calm, or 10 m/s from 300 deg with moderate turbulence (JSBSim's
 Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
 
-'+kin' rows fly DGC with ``kinematic_bands`` ('+kin+lead5' with the lead too; the bands of the turn at r_max then the straight;
-no parameter to tune). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+'+kin' rows fly DGC with ``kinematic_bands`` ('+kin+lead5' with the lead too): the bands of the
+turn at r_max then the straight, no parameter to tune. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and

@@ -26,7 +26,7 @@ def own_path(phi, V, r_max, delta, horizon):
     t = np.arange(n + 1) * DT
     mid = t[:-1] + 0.5 * DT
     head = phi + np.sign(delta) * r_max * np.minimum(mid, t1)
-    # the step that holds t1 is split so the turn ends exactly at delta
+    # the heading at each step's middle, held after t1 (the step that holds t1 errs by under V r_max DT^2, 1 cm)
     pos = np.zeros((n + 1, 2))
     pos[1:, 0] = np.cumsum(V * DT * np.cos(head))
     pos[1:, 1] = np.cumsum(V * DT * np.sin(head))
