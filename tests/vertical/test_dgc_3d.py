@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from uavdaa.guidance._kernel import (
@@ -38,6 +38,8 @@ def in_arcs(s, l, th):
 @settings(max_examples=150, deadline=None)
 @given(R=st.floats(80, 2000), b=st.floats(-math.pi, math.pi), vi=st.floats(0, 40), ci=st.floats(-math.pi, math.pi),
        V=st.floats(5, 30), Rp=st.floats(20, 70), ta=st.floats(0, 60), span=st.floats(0.5, 120))
+# found by hypothesis: a window opening at 4e-177 s overflowed the end disc and blocked nothing
+@example(R=80.0, b=3.0, vi=0.0, ci=0.0, V=5.0, Rp=20.0, ta=3.803410025520844e-177, span=13.0)
 def test_windowed_band_against_sampled_times(R, b, vi, ci, V, Rp, ta, span):
     rx, ry = R * math.cos(b), R * math.sin(b)
     vix, viy = vi * math.cos(ci), vi * math.sin(ci)

@@ -264,6 +264,9 @@ def _line_cuts(cx, cy, V, ex, ey, cuts, n):
     return n + 2
 
 
+WINDOW_T_MIN = 1e-9  # s: `intruder_band_window` opens a window starting earlier than this now
+
+
 @numba.njit(cache=True)
 def intruder_band_window(rx, ry, vix, viy, V, Rp, ta, tb, out_s, out_l):
     """Own headings whose straight track comes within ``Rp`` of the intruder between times ``ta`` and ``tb``.
@@ -279,6 +282,10 @@ def intruder_band_window(rx, ry, vix, viy, V, Rp, ta, tb, out_s, out_l):
     """
     if ta > tb or not (V > 0.0):
         return 0
+    if ta < WINDOW_T_MIN:
+        # a window opening within a nanosecond opens now: the end disc of centre -r / ta would
+        # overflow (ta = 1e-177 gave no cuts and no blocked heading), and the track is continuous
+        ta = 0.0
     R = math.hypot(rx, ry)
     if ta == 0.0 and tb == np.inf:
         return intruder_band(rx, ry, vix, viy, V, Rp, out_s, out_l)
