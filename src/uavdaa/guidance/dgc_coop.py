@@ -29,7 +29,22 @@ import numpy as np
 
 from uavdaa.guidance.base import Command, law_config, require_positive
 from uavdaa.guidance.dgc import DGC, DGCRecord
-from uavdaa.guidance.intent import SIDE_CODES, T_COOPERATIVE, T_GIVE_WAY, treat_kernel
+from uavdaa.guidance._kernel import RESOLVING
+from uavdaa.guidance.coop_kernel import (
+    C_BOUND,
+    C_CAPTURE,
+    C_GROWTH,
+    C_HORIZON,
+    C_HYST_FORCED,
+    C_R0,
+    C_RC,
+    C_SIGMA,
+    C_SIZE,
+    C_STALE,
+    reciprocal_side,
+    treat_rows,
+)
+from uavdaa.guidance.intent import SIDE_CODES
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -128,6 +143,16 @@ class DGCCoop(DGC):
 
         forced[CFG_HYST] = _FORCE_HYSTERESIS
         self._cache("_forced_cfg", forced)
+        p = self.params
+        prm = np.zeros(C_SIZE)
+        prm[[C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED]] = (
+            p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
+            p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS)
+        self._cache("_coop_prm", prm)
+
+    def coop_config(self):
+        """The cooperative parameter vector of `uavdaa.guidance.coop_kernel` (a copy), for the fleet stepper."""
+        return self._coop_prm.copy()
 
     def treat(self, own, world):
         """Per perceived intruder: (treatment, keep, position, velocity, sigma) for the DGC decision.
@@ -135,44 +160,32 @@ class DGCCoop(DGC):
         ``treatment`` maps the id of every intruder near enough to matter (measured within the
         recognition range plus the conformance bound) to one of `TREATMENTS`; ``keep`` (N,) flags
         the intruders handed to the decision; the arrays are the perceived ones with the
-        cooperative intruders' rows replaced by their intent's.
+        cooperative intruders' rows replaced by their intent's (`coop_kernel.treat_rows`).
         """
+        treatment, keep, pos, vel, sig, _ = self._treat(own, world)
+        return treatment, keep, pos, vel, sig
+
+    def _treat(self, own, world):
         n = world.intruder_positions.shape[0]
         pos = np.array(world.intruder_positions, dtype=float, copy=True)
         vel = np.array(world.intruder_velocities, dtype=float, copy=True)
         sig = np.array(world.intruder_sigma, dtype=float, copy=True)
-        keep = np.ones(n, dtype=bool)
         ids = world.intruder_ids or tuple(f"intruder {q}" for q in range(n))
-        p = self.params
-        rel = pos - own.position
-        near = np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < p["recognition_range_intruder"] + p["conformance_bound"])
         iv = world.intents
-        if iv is None or near.size == 0:
-            return {ids[q]: NOT_SHARING for q in near}, keep, pos, vel, sig
-        ipos = np.empty((near.size, 2))
-        ivel = np.empty((near.size, 2))
-        age = np.zeros(near.size)
-        code = treat_kernel(iv.others[near], pos[near], float(iv.time), iv.shares, iv.held_stamp, iv.held_slot,
-                            iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan, iv.rank, iv.own_rank,
-                            float(own.position[0]), float(own.position[1]), own.speed * math.cos(own.heading),
-                            own.speed * math.sin(own.heading), p["stale_after"], p["conformance_bound"],
-                            p["capture_radius"], p["R0"], p["give_way_horizon"], ipos, ivel, age)
-        coop = code == T_COOPERATIVE
-        c = near[coop]
-        pos[c] = ipos[coop]
-        vel[c] = ivel[coop]
-        sig[c] = p["intent_sigma"] + p["intent_sigma_growth"] * age[coop]
-        gw = code == T_GIVE_WAY
-        if gw.any():
-            g = near[gw]
-            pos[g] = ipos[gw]
-            vel[g] = ivel[gw]
-            keep[g] = False
-        return {ids[q]: TREATMENTS[x] for q, x in zip(near, code)}, keep, pos, vel, sig
+        if iv is None:
+            rel = pos - own.position
+            near = np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < self._coop_prm[C_RC] + self._coop_prm[C_BOUND])
+            return {ids[q]: NOT_SHARING for q in near}, np.ones(n, dtype=bool), pos, vel, sig, None
+        code, keep = treat_rows(np.asarray(iv.others, dtype=np.int64), pos, vel, sig, float(own.position[0]),
+                                float(own.position[1]), own.speed * math.cos(own.heading),
+                                own.speed * math.sin(own.heading), float(iv.time), iv.shares, iv.held_stamp,
+                                iv.held_slot, iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan,
+                                iv.rank, iv.own_rank, self._coop_prm)
+        return {ids[q]: TREATMENTS[x] for q, x in enumerate(code) if x >= 0}, keep, pos, vel, sig, code
 
     def command(self, own, world, memory=None) -> Command:
         """Heading rate (rad/s) with its `DGCCoopRecord`; memory as `DGC`'s."""
-        treatment, keep, pos, vel, sig = self.treat(own, world)
+        treatment, keep, pos, vel, sig, code = self._treat(own, world)
         ids = world.intruder_ids or tuple(f"intruder {q}" for q in range(len(keep)))
         cov = world.intruder_cov
         if cov is not None:
@@ -181,18 +194,20 @@ class DGCCoop(DGC):
             if coop.any():
                 cov[coop] = np.eye(2) * self.params["intent_sigma"] ** 2
             cov = cov[keep]
+        kept = np.flatnonzero(keep)
         seen = dataclasses.replace(world, intruder_positions=pos[keep], intruder_velocities=vel[keep],
                                    intruder_sigma=sig[keep], intruder_cov=cov,
-                                   intruder_ids=tuple(i for i, k in zip(ids, keep) if k), intents=None)
+                                   intruder_ids=tuple(ids[q] for q in kept), intents=None)
         c = DGC.command(self, own, seen, memory)
         reciprocal = None
         iv = world.intents
         rec = c.record
-        if iv is not None and rec.status == "resolving" and treatment.get(rec.defining_object) == COOPERATIVE:
-            them = iv.take([ids.index(rec.defining_object)])
-            theirs = int(them.side[0])
-            if (them.rank[0] < iv.own_rank and them.resolving[0] and them.defining[0] == iv.own_id
-                    and theirs != 0 and theirs != SIDE_CODES[rec.side]):
+        if iv is not None and rec.status == "resolving" and rec.defining_object in seen.intruder_ids:
+            q = int(kept[seen.intruder_ids.index(rec.defining_object)])
+            theirs = reciprocal_side(RESOLVING, SIDE_CODES[rec.side], int(code[q]), int(iv.others[q]), iv.held_stamp,
+                                     iv.held_slot, iv.stamp, iv.resolving, iv.side, iv.defining, iv.rank,
+                                     iv.own_rank, iv.own_index)
+            if theirs != 0:
                 # the reciprocal rule: the give-way vehicle takes the stand-on vehicle's sense of rotation
                 c = self._forced(own, seen, theirs, rec.defining_object)
                 reciprocal = rec.defining_object

@@ -50,9 +50,11 @@ class IntentView:
     ``shares`` (V,) cooperative flags, ``held_stamp`` (V,) the stamp of the latest message this
     receiver got from each (-inf: none) and ``held_slot`` (V,) where it is in the senders' message
     buffers ``stamp`` (V, K), ``position`` (V, K, 2), ``speed``, ``resolving``, ``side``, ``aim``,
-    ``defining`` (V, K); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time``
-    (s) is the decision's; ``own_id``, ``own_rank`` the receiver's. A held message whose buffer
-    slot has since been overwritten is no longer held.
+    ``defining`` (V, K; the table row of the vehicle the sender resolved against, -1 for none or a
+    zone); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time`` (s) is the
+    decision's; ``own_id``, ``own_rank`` and ``own_index`` (its table row) the receiver's; ``ids``
+    (V,) the vehicles' ids. A held message whose buffer slot has since been overwritten is no
+    longer held.
     """
 
     own_id: str
@@ -71,6 +73,8 @@ class IntentView:
     defining: np.ndarray
     plan: np.ndarray
     rank: np.ndarray
+    own_index: int = -1
+    ids: tuple = ()
 
     def shares_intent(self) -> np.ndarray:
         """(N,) whether each perceived intruder is cooperative."""
@@ -88,21 +92,40 @@ class IntentView:
             speed=np.where(held, self.speed[v, slot], 0.0), plan=self.plan[v],
             resolving=held & self.resolving[v, slot], side=np.where(held, self.side[v, slot], 0),
             aim=np.where(held, self.aim[v, slot], np.nan),
-            defining=tuple(d if h else None for d, h in zip(self.defining[v, slot], held)), rank=self.rank[v])
+            defining=tuple(self.ids[d] if h and d >= 0 else None for d, h in zip(self.defining[v, slot], held)),
+            rank=self.rank[v])
 
     @classmethod
     def from_rows(cls, rows: IntentRows, *, own_id: str, own_rank: int, time: float = 0.0) -> "IntentView":
-        """A view holding exactly ``rows`` (one message each, stamped ``time - age``): for tests and tools."""
+        """A view holding exactly ``rows`` (one message each, stamped ``time - age``): for tests and tools.
+
+        The tables have the rows' intruders first (``others`` = 0..N-1), then the receiver, then any
+        other vehicle a row's ``defining`` names (neither sharing nor heard).
+        """
         n = rows.age.shape[0]
+        extra = tuple(dict.fromkeys(d for d in rows.defining if d is not None and d != own_id))
+        ids = tuple(f"row {q}" for q in range(n)) + (own_id,) + extra
+        pad = len(ids) - n
+        index = {d: q for q, d in enumerate(ids)}
         held = np.isfinite(rows.age)
         stamp = np.where(held, time - np.where(held, rows.age, 0.0), -np.inf)
-        one = lambda a: np.asarray(a)[:, None]  # noqa: E731 - one buffer slot per sender
+
+        def one(a, fill):  # one buffer slot per sender, padded for the vehicles after the rows
+            a = np.asarray(a)
+            return np.concatenate([a, np.full((pad,) + a.shape[1:], fill, dtype=a.dtype)])[:, None]
+
+        plan = np.asarray(rows.plan, float)
         return cls(own_id=own_id, own_rank=int(own_rank), time=float(time), others=np.arange(n),
-                   shares=np.asarray(rows.shares, dtype=bool), held_stamp=stamp, held_slot=np.zeros(n, dtype=np.int64),
-                   stamp=one(np.where(held, stamp, np.nan)), position=np.asarray(rows.position, float)[:, None, :],
-                   speed=one(rows.speed), resolving=one(rows.resolving), side=one(rows.side), aim=one(rows.aim),
-                   defining=one(np.array(rows.defining, dtype=object)), plan=np.asarray(rows.plan, float),
-                   rank=np.asarray(rows.rank))
+                   shares=np.concatenate([np.asarray(rows.shares, dtype=bool), np.zeros(pad, dtype=bool)]),
+                   held_stamp=np.concatenate([stamp, np.full(pad, -np.inf)]),
+                   held_slot=np.zeros(n + pad, dtype=np.int64), stamp=one(np.where(held, stamp, np.nan), np.nan),
+                   position=one(np.asarray(rows.position, float), np.nan), speed=one(np.asarray(rows.speed, float), 0.0),
+                   resolving=one(np.asarray(rows.resolving, dtype=bool), False),
+                   side=one(np.asarray(rows.side, dtype=np.int64), 0), aim=one(np.asarray(rows.aim, float), np.nan),
+                   defining=one(np.array([index.get(d, -1) for d in rows.defining], dtype=np.int64), -1),
+                   plan=np.concatenate([plan, np.full((pad,) + plan.shape[1:], np.nan)]),
+                   rank=np.concatenate([np.asarray(rows.rank, dtype=np.int64), np.full(pad, n + pad, dtype=np.int64)]),
+                   own_index=n, ids=ids)
 
 
 def predict_along_plan(position, speed, plan, elapsed):

@@ -83,7 +83,6 @@ class Simulation:
         self.departed_at = np.where(self.active, 0.0, np.nan)  # when each guided vehicle took off (s)
         # intent sharing among cooperative vehicles (sim.intent); None when no vehicle shares
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
-        self._resolution = [(False, None, math.nan, None)] * n
         self.arrived_at = np.full(n, np.nan)
         self.must_arrive = np.array([not self.scripted[i] and (i == 0 or self.sees[i] == "all") for i in range(n)])
         self.guided = np.array([not s for s in self.scripted], dtype=np.bool_)
@@ -194,7 +193,7 @@ class Simulation:
         p = self.scenario.parameters
         n = self.n
         if self.intent is not None:
-            self.intent.tick(self.k, self.pos, self.speed, self.active, self._resolution)
+            self.intent.tick(self.k, self.pos, self.speed, self.active)
         if self.observers:
             zp, zv, sig = measure(self.rng, self.pos, self.vel, (len(self.observers), n), p.sensor.sigma,
                                   p.sensor.velocity_sigma, self.extra_sigma, p.sensor.dropout)
@@ -256,10 +255,7 @@ class Simulation:
             u[i] = c.heading_rate
             self._on_command(i, c)
             if self.intent is not None and self.intent.coop[i]:
-                rec = c.record
-                resolving = getattr(rec, "status", None) == "resolving"
-                self._resolution[i] = (resolving, getattr(rec, "side", None), float(getattr(rec, "target", math.nan))
-                                       if resolving else math.nan, getattr(rec, "defining_object", None))
+                self.intent.decided(i, c.record)
             if i == 0 and c.record is not None:
                 count_side(self.A, _SIDES.get(getattr(c.record, "side", None), 0))
                 if self.record_decisions:

@@ -54,7 +54,9 @@ from uavdaa.guidance.dgc import (
     dgc_decide,
     packed_recognised,
 )
+from uavdaa.guidance._kernel import CFG_HYST
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
+from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
 from uavdaa.guidance.pso import pso_follow_rate
 from uavdaa.guidance.straight import straight_heading_rate
 from uavdaa.kinematics import arc_step_kernel
@@ -73,6 +75,7 @@ from uavdaa.sim.metrics import (
     new_accumulator,
     step_metrics,
 )
+from uavdaa.sim.intent import IntentNetwork, has_intent, intent_tick
 from uavdaa.sim.result import SimResult
 from uavdaa.sim.setup import as_scenario, initial_headings, polygon_set, resolve_laws, steps_max
 from uavdaa.sim.spatial import grid_neighbours
@@ -80,7 +83,7 @@ from uavdaa.sim.spatial import grid_neighbours
 __all__ = ["FleetStepper", "fleet_unsupported", "simulate_batch", "simulate_fleet"]
 
 # vehicle codes
-LAW_DGC, LAW_STRAIGHT, LAW_APF, LAW_PSO = 0, 1, 2, 3
+LAW_DGC, LAW_STRAIGHT, LAW_APF, LAW_PSO, LAW_DGC_COOP = 0, 1, 2, 3, 4
 # layout of a vehicle's row of `aux` (the parameters of the laws other than DGC and straight)
 (APF_K_WAY, APF_K_IN, APF_K_OBS, APF_R0, APF_IN_RANGE, APF_OBS_RANGE, APF_RMAX) = range(7)
 (PSO_R_START, PSO_K, PSO_RMAX, PSO_M, PSO_KNOTS) = range(5)
@@ -309,14 +312,23 @@ def _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys, noise, last, rn
 
 @numba.njit(cache=True)
 def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
-                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, sig_iso, aux, poly_c):
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, sig_iso, aux, poly_c, net, t):
     """Every active vehicle's decision: the compiled DGC kernel on its CSR row of intruders, or the
     compiled straight, APF (eq. 23, `apf_rate_kernel`) or PSO plan-following (`pso_follow_rate`) law.
 
     The memory of a DGC vehicle is what `DGC.command` keeps: the side it resolved on and the
     object that defined the edge, by a stable key (``prev_key``: vehicle index j >= 0 for an
     intruder, -2 - p for polygon p, -1 for none), mapped to the kernel's object index of this call.
+
+    A cooperative vehicle flying DGC-coop decides as `DGCCoop.command`: `treat_rows` on its row
+    (``net``: the intent network's arrays, ``t`` the time), the DGC kernel on the rows kept, then
+    `reciprocal_side` and, when it names a side, the kernel again with that side kept; every
+    cooperative vehicle's decision is what its next broadcast says of its resolution.
     """
+    coop, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim, m_defining = net[0], net[2], net[3], net[4], net[5], \
+        net[6], net[7], net[8]
+    r_stamp, r_slot, res_resolving, res_side, res_aim, res_defining, plan, rank = net[9], net[10], net[16], net[17], \
+        net[18], net[19], net[20], net[21]
     n = pos.shape[0]
     m = nb_pos.shape[0]
     nb_sig = np.full(m, sig_iso)
@@ -374,7 +386,27 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
             py = poly_y
             po = poly_off
             prc = poly_rc
-        N = hi - lo
+        r_pos = nb_pos[lo:hi]
+        r_vel = nb_vel[lo:hi]
+        r_sig = nb_sig[lo:hi]
+        r_idx = idx[lo:hi]
+        treated = law[i] == LAW_DGC_COOP and coop[i] and hi > lo
+        code = np.empty(0, dtype=np.int64)
+        kept = np.empty(0, dtype=np.int64)
+        if treated:  # DGCCoop.treat: the cooperative intruders on their intent, the give-way ones left out
+            r_pos = r_pos.copy()
+            r_vel = r_vel.copy()
+            r_sig = r_sig.copy()
+            code, keep = treat_rows(r_idx, r_pos, r_vel, r_sig, pos[i, 0], pos[i, 1], speed[i] * math.cos(heading[i]),
+                                    speed[i] * math.sin(heading[i]), t, coop, r_stamp[i], r_slot[i], m_stamp, m_pos,
+                                    m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE])
+            kept = np.flatnonzero(keep)
+            if kept.shape[0] < hi - lo:
+                r_pos = r_pos[kept]
+                r_vel = r_vel[kept]
+                r_sig = r_sig[kept]
+                r_idx = r_idx[kept]
+        N = r_idx.shape[0]
         prev = 0
         prev_owner = -1
         if commit[i] and prev_side[i] != 0:
@@ -384,11 +416,18 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
                 prev_owner = N + (-2 - key)
             elif key >= 0:
                 for q in range(N):
-                    if idx[lo + q] == key:
+                    if r_idx[q] == key:
                         prev_owner = q
                         break
-        res = dgc_decide(state, px, py, po, prc, nb_pos[lo:hi], nb_vel[lo:hi], nb_sig[lo:hi], cfg, prev,
-                         prev_owner, no_cov)
+        res = dgc_decide(state, px, py, po, prc, r_pos, r_vel, r_sig, cfg, prev, prev_owner, no_cov)
+        if treated and res[1] == RESOLVING and 0 <= res[3] < N:
+            q = kept[res[3]]
+            theirs = reciprocal_side(res[1], res[2], code[q], r_idx[res[3]], r_stamp[i], r_slot[i], m_stamp,
+                                     m_resolving, m_side, m_defining, rank, rank[i], i)
+            if theirs != 0:  # the reciprocal rule (DGCCoop._forced): the stand-on vehicle's side, kept
+                forced = cfg.copy()
+                forced[CFG_HYST] = a[C_HYST_FORCED]
+                res = dgc_decide(state, px, py, po, prc, r_pos, r_vel, r_sig, forced, theirs, res[3], no_cov)
         if sees[i] == SEES_ALL:
             cand += N
             for q in range(N):
@@ -398,12 +437,17 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
         status = res[1]
         side = res[2]
         owner = res[3]
+        if coop[i]:  # what its next broadcast says (IntentNetwork.decided)
+            res_resolving[i] = status == RESOLVING
+            res_side[i] = side if status == RESOLVING else 0
+            res_aim[i] = res[5][3] if status == RESOLVING else np.nan
+            res_defining[i] = r_idx[owner] if status == RESOLVING and 0 <= owner < N else -1
         if status == RESOLVING:
             prev_side[i] = side
             if owner < 0:
                 prev_key[i] = -1
             elif owner < N:
-                prev_key[i] = idx[lo + owner]
+                prev_key[i] = r_idx[owner]
             else:
                 prev_key[i] = -2 - (owner - N)
             if i == 0:
@@ -423,18 +467,26 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
 @numba.njit(cache=True)
 def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row, cfgs, commit,
           prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel, S, Sv,
-          keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist):
+          keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist, net, irng, dep):
     """One step k -> k + 1 of engine.simulate's loop for the whole fleet; returns the pair state.
 
     ``hist`` = (positions, headings, commands, ownship's obstacle distances, its vehicle distances),
     (steps + 1, ...) arrays filled with NaN that get row k + 1 (the commands row k) as the step
-    loop records them, before the step's arrivals; zero rows for no record."""
+    loop records them, before the step's arrivals; zero rows for no record. ``net`` is the intent
+    network's state (`FleetStepper._net`: `IntentNetwork.arrays`, the plans, the ranks, its
+    settings (empty: no network)), ``irng`` its generator (the loss draws), ``dep`` (enters_at,
+    departing, departed_at) the departures."""
     n = pos.shape[0]
     dt = P[P_DT]
+    settings = net[22]
+    if settings.shape[0] > 0:  # the intent network's step k (IntentNetwork.tick), before sensing
+        intent_tick(k, settings, pos, speed, active, net[0], net[1], net[2], net[3], net[4], net[5], net[6], net[7],
+                    net[8], net[9], net[10], net[11], net[12], net[13], net[14], net[15], net[16], net[17], net[18],
+                    net[19], irng)
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
     deciding = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        deciding[i] = (law[i] == LAW_DGC or law[i] == LAW_APF) and sees[i] == SEES_ALL
+        deciding[i] = (law[i] == LAW_DGC or law[i] == LAW_APF or law[i] == LAW_DGC_COOP) and sees[i] == SEES_ALL
     if mode == DENSE:
         indptr, idx, nb_pos, nb_vel = _sense_dense(k, P, pos, vel, observer, obs_row, active, deciding, e_pos, e_vel,
                                               rng)
@@ -445,8 +497,9 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
         indptr, idx, nb_pos, nb_vel, keys, noise, last = _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys,
                                                                   noise, last, rng)
     _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev_side, prev_key, decisions, u, A,
-                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, P[P_SIG_ISO], aux, poly_c)
+                poly_x, poly_y, poly_off, poly_rc, indptr, idx, nb_pos, nb_vel, P[P_SIG_ISO], aux, poly_c, net, k * dt)
     rmax = P[P_RMAX]
+    pos_h, head_h, cmd_h, dobs_h, dveh_h = hist
     # kinematics: the one arc step of both engines
     for i in range(n):
         if not active[i]:
@@ -455,6 +508,8 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
         if rmax > 0.0:
             ui = min(max(ui, -rmax), rmax)
             u[i] = ui
+        if pos_h.shape[0] > 0:
+            cmd_h[k, i] = ui
         x, y, h = arc_step_kernel(pos[i, 0], pos[i, 1], heading[i], speed[i], ui, dt)
         pos[i, 0] = x
         pos[i, 1] = y
@@ -462,11 +517,25 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
         vel[i, 0] = speed[i] * math.cos(h)
         vel[i, 1] = speed[i] * math.sin(h)
     t = (k + 1) * dt
+    enters_at, departing, departed_at = dep
+    if departing.shape[0] > 0:
+        # engine.Simulation.step: a departure due is held on the ground while another vehicle flies
+        # within 2 R0 of its start
+        for i in range(n):
+            if active[i] or not departing[i] or not math.isnan(arrived_at[i]) or not enters_at[i] <= t + 1e-9:
+                continue
+            held = False
+            for j in range(n):
+                if active[j] and math.hypot(pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1]) < 2.0 * P[P_R0]:
+                    held = True
+                    break
+            if not held:
+                active[i] = True
+                departed_at[i] = t
     own_sep = step_metrics(pos, active, guided, poly_x, poly_y, poly_off, A, own_dobs, own_dveh, mode == DENSE,
                            P[P_PAIR_H])
     if own_sep < P[P_R0] and active[0]:
         A[A_LOST] += dt
-    pos_h, head_h, cmd_h, dobs_h, dveh_h = hist
     if pos_h.shape[0] > 0:
         r = k + 1
         for i in range(n):
@@ -474,7 +543,6 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
                 pos_h[r, i, 0] = pos[i, 0]
                 pos_h[r, i, 1] = pos[i, 1]
                 head_h[r, i] = heading[i]
-                cmd_h[k, i] = u[i]
         dobs_h[r, :] = own_dobs
         dveh_h[r, :] = own_dveh
     cap = P[P_CAPTURE]
@@ -486,24 +554,28 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
 
 
 @numba.njit(cache=True)
+def _flying(k, dt, active, must_arrive, dep):
+    """Whether a vehicle that must arrive is in the air or still to depart at step k (engine's ``done``)."""
+    enters_at, departing = dep[0], dep[1]
+    for i in range(active.shape[0]):
+        if must_arrive[i] and (active[i] or (departing.shape[0] > 0 and departing[i] and enters_at[i] > k * dt + 1e-9)):
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def _run(k, mode, P, pos, heading, speed, vel, goal, active, must_arrive, law, sees, observer, obs_row, cfgs,
          commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel,
-         S, Sv, keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist):
+         S, Sv, keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist, net, irng, dep):
     """Steps until every vehicle that must arrive has, or the time limit; returns (k, pair state)."""
     steps_max = int(P[P_STEPS])
-    n = pos.shape[0]
     while k < steps_max:
-        left = False
-        for i in range(n):
-            if active[i] and must_arrive[i]:
-                left = True
-                break
-        if not left:
+        if not _flying(k, P[P_DT], active, must_arrive, dep):
             break
         keys, noise, last = _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row,
                                   cfgs, commit, prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y,
                                   poly_off, poly_rc, e_pos, e_vel, S, Sv, keys, noise, last, own_dobs, own_dveh, rng,
-                                  aux, poly_c, hist)
+                                  aux, poly_c, hist, net, irng, dep)
         k += 1
     return k, keys, noise, last
 
@@ -516,23 +588,26 @@ def _fleet_code(law):
     """The code of a law the stepper compiles (exactly the classes DGC, Straight, APF and PSO), else None."""
     from uavdaa.guidance.apf import APF
     from uavdaa.guidance.dgc import DGC
+    from uavdaa.guidance.dgc_coop import DGCCoop
     from uavdaa.guidance.pso import PSO
     from uavdaa.guidance.straight import Straight
 
-    return {DGC: LAW_DGC, Straight: LAW_STRAIGHT, APF: LAW_APF, PSO: LAW_PSO}.get(type(law))
+    return {DGC: LAW_DGC, Straight: LAW_STRAIGHT, APF: LAW_APF, PSO: LAW_PSO, DGCCoop: LAW_DGC_COOP}.get(type(law))
 
 
-FLEET_LAWS = "'dgc', 'straight', 'apf' and 'pso'"
+FLEET_LAWS = "'dgc', 'dgc-coop', 'straight', 'apf' and 'pso'"
 
 
 def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_overrides=None, fleet_law_overrides=None,
                       sensing="auto") -> str | None:
     """None when the fleet stepper can fly the scenario, else the feature it cannot fly, by name.
 
-    It flies DGC, straight, APF and PSO (`uavdaa.DGC`, `Straight`, `APF`, `PSO` objects or their names), the 'lowpass',
+    It flies DGC, DGC-coop, straight, APF and PSO (`uavdaa.DGC`, `DGCCoop`, `Straight`, `APF`, `PSO` objects or
+    their names), cooperative vehicles with the intent network, departures over time, the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
     filter, turn-rate limits and fleets of any size; not recorded trajectories, the Kalman filter,
-    other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`).
+    other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`), PSO
+    vehicles that depart later, nor dgc-coop with probability 'exact'.
     """
     sc = scenario
     why = fleet_refusal(sc)  # JSBSim vehicles, wind
@@ -548,15 +623,18 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     for i, v in enumerate(sc.vehicles):
         if v.trajectory is not None:
             return f"vehicles[{i}] ('{v.id}'): a recorded trajectory"
-        if v.cooperative:
-            return f"vehicles[{i}] ('{v.id}'): cooperative (intent sharing is flown by the step loop)"
-        if v.departure > 0:
-            return f"vehicles[{i}] ('{v.id}'): a departure time (flights entering over time are flown by the step loop)"
     resolved = resolve_laws(sc, method=method, laws=laws, law_overrides=law_overrides,
                             fleet_law_overrides=fleet_law_overrides)
     for i, (name, law) in enumerate(zip(resolved.names, resolved.objects)):
-        if _fleet_code(law) is None:
+        code = _fleet_code(law)
+        if code is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
+        if code == LAW_PSO and sc.vehicles[i].departure > 0:
+            return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): PSO with a departure time (the step loop plans at "
+                    "the departure)")
+        if code == LAW_DGC_COOP and law.probability == "exact":
+            return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): dgc-coop with probability 'exact' (the intent's "
+                    "covariance; the step loop has it)")
         if getattr(law, "lead_time", 0.0):
             return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC lead_time {law.lead_time:g} s (the step loop has it)"
     own_filter = sc.parameters.sensor.filter
@@ -600,7 +678,7 @@ class _Packed:
         cfgs = np.zeros((n, CFG_SIZE))
         commit = np.zeros(n, dtype=np.bool_)
         widths = [PSO_KNOTS + law.params["n_knots"] + 1 for law, c in zip(resolved.objects, self.law) if c == LAW_PSO]
-        aux = np.zeros((n, max([APF_RMAX + 1] + widths)))
+        aux = np.zeros((n, max([APF_RMAX + 1, C_SIZE] + widths)))
         cache = {}
         for i, law in enumerate(resolved.objects):
             if self.law[i] == LAW_APF:
@@ -617,8 +695,10 @@ class _Packed:
                 c[CFG_RC] = law.params["intruder_range"] if self.law[i] == LAW_APF else 0.0
                 cfgs[i] = c
                 continue
+            if self.law[i] == LAW_DGC_COOP:
+                aux[i, :C_SIZE] = law.coop_config()
             if id(law) not in cache:
-                if self.law[i] == LAW_DGC:
+                if self.law[i] in (LAW_DGC, LAW_DGC_COOP):
                     cache[id(law)] = law.kernel_config()
                 else:
                     c = np.zeros(CFG_SIZE)
@@ -664,7 +744,9 @@ class _Packed:
         sig_iso = float(np.sqrt(np.sqrt(np.clip(s2, 0, None) * np.clip(s2, 0, None))))
         # sparse sensing hands an observer the targets within this range (plus noise margins): the
         # farthest any of its laws looks (DGC's recognition range, APF's repulsion range)
+        # (DGC-coop's: plus its conformance bound, where it treats intruders)
         ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] in (LAW_DGC, LAW_APF)]
+        ranges += [aux[i, C_RC] + aux[i, C_BOUND] for i in range(n) if self.law[i] == LAW_DGC_COOP]
         rc = float(max(ranges or [p.recognition_range_intruder]))
         P = np.zeros(P_SIZE)
         P[P_DT] = dt
@@ -716,7 +798,17 @@ class FleetStepper:
         self.pos = pk.pos0.copy()
         self.heading = pk.heading0.copy()
         self.vel = pk.vel0.copy()
-        self.active = np.ones(n, dtype=np.bool_)
+        # departures (engine.Simulation): a vehicle enters at its departure time, held while another
+        # flies within 2 R0 of its start
+        dep_t = np.array([v.departure for v in sc.vehicles], dtype=float)
+        self.active = np.ascontiguousarray(dep_t <= 0.0)
+        departing = dep_t > 0.0
+        self.departed_at = np.where(self.active, 0.0, np.nan)
+        self._dep = ((dep_t, departing, self.departed_at) if departing.any() else
+                     (dep_t, np.zeros(0, dtype=np.bool_), self.departed_at))
+        # the intent network (sim.intent), its state advanced by the compiled step; None: no sharing
+        self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
+        self._net, self._irng = _net_arrays(self.intent, n)
         self.prev_side = np.zeros(n, dtype=np.int64)
         self.prev_key = np.full(n, -1, dtype=np.int64)
         self.arrived_at = np.full(n, np.nan)
@@ -783,7 +875,8 @@ class FleetStepper:
 
     @property
     def done(self) -> bool:
-        return self.k >= self._pk.steps_max or not bool(np.any(self.active & self._pk.must_arrive))
+        return self.k >= self._pk.steps_max or not _flying(self.k, self._pk.P[P_DT], self.active,
+                                                           self._pk.must_arrive, self._dep)
 
     @property
     def last_step_stats(self) -> dict:
@@ -800,7 +893,7 @@ class FleetStepper:
             pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side, self.prev_key, self.arrived_at,
             self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off, pk.poly_rc, self._e_pos, self._e_vel,
             self._S, self._Sv, self._keys, self._noise, self._last, self.own_dobs, self.own_dveh, self.rng, self.aux,
-            pk.poly_c, self._history(0))
+            pk.poly_c, self._history(0), self._net, self._irng, self._dep)
         self.wall_time += _time.perf_counter() - t0
         self.k += 1
         return self
@@ -827,7 +920,7 @@ class FleetStepper:
                 pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
                 self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off,
                 pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last,
-                self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c, hist)
+                self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c, hist, self._net, self._irng, self._dep)
             self.wall_time += _time.perf_counter() - t0
             if not record:
                 return self.result()
@@ -922,6 +1015,19 @@ class FleetStepper:
         )
         res._metrics = self.metrics()
         return res
+
+
+def _net_arrays(net, n):
+    """The ``net`` tuple and generator the compiled step reads: the network's arrays, plans, ranks and
+    settings, or empty arrays of the same types (and empty settings) when no vehicle shares intent."""
+    if net is not None:
+        return net.arrays() + (net.plan, net.rank.astype(np.int64), net.settings()), net.rng
+    f, i, b = np.float64, np.int64, np.bool_
+    z = np.zeros
+    arrays = (z(n, b), z(0, i), z((0, 0), f), z((0, 0, 2), f), z((0, 0), f), z((0, 0), b), z((0, 0), i), z((0, 0), f),
+              z((0, 0), i), z((0, 0), f), z((0, 0), i), z(0, i), z(0, f), z((0, 0), i), z((0, 0, 0), b), z(2, i),
+              z(0, b), z(0, i), z(0, f), z(0, i), z((0, 1, 2), f), z(0, i), z(0, f))
+    return arrays, np.random.default_rng(0)
 
 
 def _forecast_flight(scenario, *, seed, record_decisions=False, laws=None, sensing="auto") -> SimResult:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from uavdaa.guidance.intent import SIDE_CODES, IntentView
@@ -27,6 +28,10 @@ HISTORY = 16  # broadcast periods a received message is kept (beyond the latency
 
 class IntentNetwork:
     """Broadcast, latency and loss of the cooperative vehicles' intent in one run.
+
+    The state is arrays (the senders' message buffers, what each receiver holds, the broadcasts in
+    transit) that the compiled `intent_tick` advances; the step loop calls it through `tick`, the
+    fleet stepper from its compiled step, on the same arrays.
 
     Parameters
     ----------
@@ -43,6 +48,7 @@ class IntentNetwork:
         n = self.n = len(vs)
         self.dt = p.dt
         self.ids = tuple(v.id for v in vs)
+        self.index = {d: q for q, d in enumerate(self.ids)}
         self.coop = np.array([v.cooperative for v in vs], dtype=bool)
         self.period = max(1, int(round(1.0 / (ip.rate_hz * p.dt))))
         self.delay = max(0, int(math.ceil(ip.latency_s / p.dt - 1e-9)))
@@ -58,56 +64,143 @@ class IntentNetwork:
         self.m_resolving = np.zeros((n, K), dtype=bool)
         self.m_side = np.zeros((n, K), dtype=np.int64)
         self.m_aim = np.full((n, K), np.nan)
-        self.m_defining = np.full((n, K), None, dtype=object)
+        self.m_defining = np.full((n, K), -1, dtype=np.int64)  # vehicle index resolved against, -1: none or a zone
         self.count = np.zeros(n, dtype=np.int64)
         # per receiver and sender: the stamp and slot of the latest message received
         self.r_stamp = np.full((n, n), -np.inf)
         self.r_slot = np.zeros((n, n), dtype=np.int64)
-        self.pending = []  # (delivery step, senders, slots, stamp, received mask (n, senders))
-        self.broadcasts = 0
-        self.lost = 0
+        # the broadcasts in transit, a ring by broadcast number: due step (-1: none), stamp, the
+        # senders' slots and who receives it (receiver, sender)
+        T = self.delay // self.period + 2
+        self.p_due = np.full(T, -1, dtype=np.int64)
+        self.p_stamp = np.zeros(T)
+        self.p_slot = np.zeros((T, n), dtype=np.int64)
+        self.p_got = np.zeros((T, n, n) if self.coop.any() else (T, 0, 0), dtype=bool)
+        self.tally = np.zeros(2, dtype=np.int64)  # broadcasts, receptions lost
+        # each vehicle's latest decision as it broadcasts it: resolving, side (+1 left, -1 right),
+        # aimed heading (rad), vehicle resolved against (-1: none or a zone)
+        self.res_resolving = np.zeros(n, dtype=bool)
+        self.res_side = np.zeros(n, dtype=np.int64)
+        self.res_aim = np.full(n, np.nan)
+        self.res_defining = np.full(n, -1, dtype=np.int64)
 
-    def tick(self, k: int, pos, speed, active, resolution) -> None:
-        """Step ``k``: broadcast (on the period) and deliver what is due.
+    @property
+    def broadcasts(self) -> int:
+        """Messages broadcast so far (one per sender and broadcast)."""
+        return int(self.tally[0])
 
-        ``resolution[i]`` is vehicle i's (resolving, side name, aimed heading, defining id) of its
-        latest decision.
-        """
-        t = k * self.dt
-        if k % self.period == 0:
-            senders = np.flatnonzero(self.coop & active)
-            if senders.size:
-                slots = self.count[senders] % self.slots
-                self.count[senders] += 1
-                for s, q in zip(senders, slots):
-                    resolving, side, aim, defining = resolution[s]
-                    self.m_stamp[s, q] = t
-                    self.m_pos[s, q] = pos[s]
-                    self.m_speed[s, q] = speed[s]
-                    self.m_resolving[s, q] = bool(resolving)
-                    self.m_side[s, q] = SIDE_CODES.get(side, 0) if resolving else 0
-                    self.m_aim[s, q] = aim if resolving else np.nan
-                    self.m_defining[s, q] = defining if resolving else None
-                got = np.broadcast_to(self.coop[:, None], (self.n, senders.size)).copy()
-                got[senders, np.arange(senders.size)] = False  # a sender does not receive itself
-                if self.loss > 0.0:
-                    drop = self.rng.random((self.n, senders.size)) < self.loss
-                    self.lost += int((drop & got).sum())
-                    got &= ~drop
-                self.broadcasts += int(senders.size)
-                self.pending.append((k + self.delay, senders, slots, t, got))
-        while self.pending and self.pending[0][0] <= k:
-            _, senders, slots, stamp, got = self.pending.pop(0)
-            r, c = np.nonzero(got)
-            self.r_stamp[r, senders[c]] = stamp
-            self.r_slot[r, senders[c]] = slots[c]
+    @property
+    def lost(self) -> int:
+        """Receptions lost so far (one per receiver and message)."""
+        return int(self.tally[1])
+
+    def arrays(self):
+        """The state `intent_tick` advances, in its argument order (the fleet stepper passes them on)."""
+        return (self.coop, self.count, self.m_stamp, self.m_pos, self.m_speed, self.m_resolving, self.m_side,
+                self.m_aim, self.m_defining, self.r_stamp, self.r_slot, self.p_due, self.p_stamp, self.p_slot,
+                self.p_got, self.tally, self.res_resolving, self.res_side, self.res_aim, self.res_defining)
+
+    def settings(self):
+        """(dt, period, delay, loss) as `intent_tick` reads them."""
+        return np.array([self.dt, self.period, self.delay, self.loss])
+
+    def decided(self, i: int, record) -> None:
+        """Vehicle ``i``'s law decided with ``record``: what its next broadcast says of its resolution."""
+        resolving = getattr(record, "status", None) == "resolving"
+        self.res_resolving[i] = resolving
+        self.res_side[i] = SIDE_CODES.get(getattr(record, "side", None), 0) if resolving else 0
+        self.res_aim[i] = float(getattr(record, "target", math.nan)) if resolving else math.nan
+        self.res_defining[i] = self.index.get(getattr(record, "defining_object", None), -1) if resolving else -1
+
+    def tick(self, k: int, pos, speed, active) -> None:
+        """Step ``k``: broadcast (on the period) and deliver what is due (`intent_tick`)."""
+        intent_tick(k, self.settings(), np.ascontiguousarray(pos, dtype=float),
+                    np.ascontiguousarray(speed, dtype=float), np.asarray(active, dtype=np.bool_), *self.arrays(),
+                    self.rng)
 
     def view(self, i: int, others, t: float) -> IntentView:
         """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t`` (tables, not copies)."""
         return IntentView(own_id=self.ids[i], own_rank=int(i), time=t, others=np.asarray(others, dtype=np.int64),
                           shares=self.coop, held_stamp=self.r_stamp[i], held_slot=self.r_slot[i], stamp=self.m_stamp,
                           position=self.m_pos, speed=self.m_speed, resolving=self.m_resolving, side=self.m_side,
-                          aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank)
+                          aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank, own_index=int(i),
+                          ids=self.ids)
+
+
+@numba.njit(cache=True)
+def _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot):
+    """Deliver the broadcasts in transit due by step k, oldest first."""
+    while True:
+        e = -1
+        for q in range(p_due.shape[0]):
+            if 0 <= p_due[q] <= k and (e < 0 or p_due[q] < p_due[e]):
+                e = q
+        if e < 0:
+            return
+        n = p_got.shape[1]
+        for r in range(n):
+            for s in range(n):
+                if p_got[e, r, s]:
+                    r_stamp[r, s] = p_stamp[e]
+                    r_slot[r, s] = p_slot[e, s]
+        p_due[e] = -1
+
+
+@numba.njit(cache=True)
+def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim,
+                m_defining, r_stamp, r_slot, p_due, p_stamp, p_slot, p_got, tally, res_resolving, res_side, res_aim,
+                res_defining, rng):
+    """Step ``k`` of the network: every active cooperative vehicle broadcasts (on the period), then
+    what is due is delivered. The loss draws are ``rng.random()`` per (receiver, sender) in that
+    order, every receiver included (as ``rng.random((vehicles, senders))``)."""
+    dt = settings[0]
+    period = int(settings[1])
+    delay = int(settings[2])
+    loss = settings[3]
+    n = coop.shape[0]
+    _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot)
+    if k % period == 0:
+        t = k * dt
+        m = 0
+        for s in range(n):
+            if coop[s] and active[s]:
+                m += 1
+        if m > 0:
+            K = m_stamp.shape[1]
+            e = (k // period) % p_due.shape[0]
+            senders = np.empty(m, dtype=np.int64)
+            m = 0
+            for s in range(n):
+                if coop[s] and active[s]:
+                    senders[m] = s
+                    m += 1
+                    q = count[s] % K
+                    count[s] += 1
+                    resolving = res_resolving[s]
+                    m_stamp[s, q] = t
+                    m_pos[s, q, 0] = pos[s, 0]
+                    m_pos[s, q, 1] = pos[s, 1]
+                    m_speed[s, q] = speed[s]
+                    m_resolving[s, q] = resolving
+                    m_side[s, q] = res_side[s] if resolving else 0
+                    m_aim[s, q] = res_aim[s] if resolving else np.nan
+                    m_defining[s, q] = res_defining[s] if resolving else -1
+                    p_slot[e, s] = q
+            p_got[e, :, :] = False
+            for r in range(n):
+                for c in range(m):
+                    s = senders[c]
+                    got = coop[r] and r != s  # a sender does not receive itself
+                    if loss > 0.0:
+                        if rng.random() < loss:
+                            if got:
+                                tally[1] += 1
+                            got = False
+                    p_got[e, r, s] = got
+            tally[0] += m
+            p_due[e] = k + delay
+            p_stamp[e] = t
+    _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot)
 
 
 def has_intent(scenario) -> bool:

@@ -1,0 +1,94 @@
+"""Cooperative DGC's compiled steps around the DGC decision, shared by `DGCCoop` and the fleet stepper.
+
+`DGCCoop.command` (the step loop) and the compiled fleet stepper (`uavdaa.sim.fleet`) make the
+same decision from the same three kernels: `treat_rows` (the conformance monitor, the intent
+prediction and the give-way test of `uavdaa.guidance.intent.treat_kernel`, applied to the
+perceived intruders' rows), the DGC decision (`dgc_decide`) on the rows kept, and
+`reciprocal_side` (the reciprocal rule), then, when it names a side, the DGC decision again with
+that side kept. ``prm`` is the law's parameter vector in the C_* layout (`DGCCoop.coop_config`).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from uavdaa.guidance._kernel import RESOLVING
+from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, treat_kernel
+
+# layout of the cooperative parameter vector prm
+(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED) = range(9)
+C_SIZE = 9
+
+
+@numba.njit(cache=True)
+def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares, held_stamp, held_slot, stamp,
+               position, speed, resolving, aim, plan, rank, own_rank, prm):
+    """Per perceived intruder, the cooperative treatment; the rows of the cooperative ones replaced.
+
+    ``others`` (N,) are the intruders' table rows, ``pos``/``vel``/``sig`` (N, 2)/(N, 2)/(N,) what
+    the sensors give (m, m/s, m), changed in place: a cooperative intruder gets its intent's
+    position and velocity and the sigma ``intent_sigma + intent_sigma_growth * age``; a give-way
+    intruder its intent's position and velocity. Only the intruders measured within the
+    recognition range plus the conformance bound are treated. Returns ``(code, keep)``: (N,) the
+    treatment codes of `treat_kernel` (-1: too far to be treated) and (N,) bool, the rows handed to
+    the DGC decision (all but the give-way ones).
+    """
+    n = pos.shape[0]
+    code = np.full(n, -1, dtype=np.int64)
+    keep = np.ones(n, dtype=np.bool_)
+    reach = prm[C_RC] + prm[C_BOUND]
+    m = 0
+    for q in range(n):
+        if math.hypot(pos[q, 0] - own_x, pos[q, 1] - own_y) < reach:
+            m += 1
+    if m == 0:
+        return code, keep
+    near = np.empty(m, dtype=np.int64)
+    m = 0
+    for q in range(n):
+        if math.hypot(pos[q, 0] - own_x, pos[q, 1] - own_y) < reach:
+            near[m] = q
+            m += 1
+    ipos = np.empty((m, 2))
+    ivel = np.empty((m, 2))
+    age = np.zeros(m)
+    c = treat_kernel(others[near], pos[near], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
+                     aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
+                     prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age)
+    for r in range(m):
+        q = near[r]
+        code[q] = c[r]
+        if c[r] == T_COOPERATIVE or c[r] == T_GIVE_WAY:
+            pos[q, 0] = ipos[r, 0]
+            pos[q, 1] = ipos[r, 1]
+            vel[q, 0] = ivel[r, 0]
+            vel[q, 1] = ivel[r, 1]
+            if c[r] == T_COOPERATIVE:
+                sig[q] = prm[C_SIGMA] + prm[C_GROWTH] * age[r]
+            else:
+                keep[q] = False
+    return code, keep
+
+
+@numba.njit(cache=True)
+def reciprocal_side(status, side, owner_code, j, held_stamp, held_slot, stamp, resolving, side_tab, defining, rank,
+                    own_rank, own_index):
+    """The reciprocal rule: the side (+1 left, -1 right) a decision must take instead of ``side``, or 0.
+
+    A decision resolving (``status``) against a cooperative intruder (``owner_code`` its treatment,
+    ``j`` its table row) of higher priority (lower ``rank``) whose latest intent held says it is
+    itself resolving against this vehicle (``own_index``) on a side other than ``side`` takes that
+    side: of two cooperative vehicles the give-way one turns as the stand-on one does.
+    """
+    if status != RESOLVING or owner_code != T_COOPERATIVE or j < 0:
+        return 0
+    st = held_stamp[j]
+    q = held_slot[j]
+    if not (st > -np.inf and st < np.inf) or stamp[j, q] != st:
+        return 0
+    theirs = side_tab[j, q]
+    if rank[j] < own_rank and resolving[j, q] and defining[j, q] == own_index and theirs != 0 and theirs != side:
+        return theirs
+    return 0
