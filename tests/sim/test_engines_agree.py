@@ -5,7 +5,9 @@ stepper's dense sensing draws the step loop's noise in the same order, so on eve
 fleet stepper can fly the metrics agree bit for bit (compute times and the ``engine`` key aside):
 zones with vertical limits and a flight altitude, sensor noise and dropouts, the three filters it
 has, turn-rate limits, vehicles that see everything, only the zones or nothing, DGC and straight
-DGC, straight, APF and PSO laws given by name, by object and with overrides, fleets of up to seven.
+DGC, straight, APF and PSO laws given by name, by object and with overrides, fleets of up to seven;
+and cooperative fleets: DGC-coop and DGC vehicles sharing intent over a network with its rate,
+latency and loss, beside vehicles that do not share, with flights departing over time.
 """
 import math
 
@@ -70,6 +72,21 @@ def scenarios(draw):
             "vehicles": vehicles}
 
 
+@st.composite
+def coop_scenarios(draw):
+    d = draw(scenarios())
+    d["parameters"]["intent"] = {"rate_hz": draw(st.sampled_from([0.5, 1.0, 2.0, 10.0])),
+                                 "latency_s": draw(st.sampled_from([0.0, 0.25, 1.0])),
+                                 "loss": draw(st.sampled_from([0.0, 0.2, 0.5]))}
+    for i, v in enumerate(d["vehicles"]):
+        v["cooperative"] = draw(st.sampled_from([True, True, False]))
+        if v.get("sees", "all") == "all" and v["guidance"] in ("dgc", "apf"):
+            v["guidance"] = draw(st.sampled_from(["dgc-coop", "dgc-coop", v["guidance"]]))
+        if i > 0 and v["guidance"] != "pso":  # PSO plans at its departure in the step loop only
+            v["departure"] = draw(st.sampled_from([0.0, 0.0, 3.0, 12.5]))
+    return d
+
+
 def _same(a, b):
     assert set(a) == set(b)
     for k in a:
@@ -89,6 +106,21 @@ def test_engines_give_the_same_metrics(d, seed):
     fleet = simulate(sc, seed=seed, engine="fleet", sensing="dense").metrics()
     assert step["engine"] == "step" and fleet["engine"] == "fleet"
     _same(step, fleet)
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(d=coop_scenarios(), seed=st.integers(0, 2**31 - 1))
+def test_cooperative_fleets_with_departures_fly_alike(d, seed):
+    try:
+        sc = scenario_from_dict(d)
+    except ValueError:
+        assume(False)
+    assert fleet_unsupported(sc) is None
+    e = simulate(sc, seed=seed, engine="step")
+    f = simulate_fleet(sc, seed=seed, sensing="dense", record=True)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    _same(e.metrics(), f.metrics())
 
 
 def test_trajectories_agree_step_by_step_with_dropout_and_altitude():

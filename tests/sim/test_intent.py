@@ -57,26 +57,78 @@ def test_network_rate_latency_and_loss():
     net = IntentNetwork(sc, seed=0)
     assert (net.period, net.delay) == (5, 4)  # 0.5 s at dt 0.1; 0.35 s rounded up to 4 steps
     pos = np.array([[0.0, 0.0], [100.0, 0.0]])
-    res = [(False, None, math.nan, None)] * 2
     for k in range(4):
-        net.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+        net.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]))
         assert np.isinf(net.view(0, [1], k * 0.1).take([0]).age[0])  # broadcast at 0, due at step 4
-    net.tick(4, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+    net.tick(4, pos, np.array([14.0, 14.0]), np.array([True, True]))
     v = net.view(0, [1], 0.4).take([0])
     assert math.isclose(v.age[0], 0.4) and v.shares[0] and np.allclose(v.position[0], [100.0, 0.0])
     # loss: the share of receptions lost is the loss probability (binomial, 5 sigma)
     lossy = IntentNetwork(_coop(loss=0.3), seed=1)
     for k in range(0, 20000, lossy.period):
-        lossy.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]), res)
+        lossy.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]))
     n = lossy.broadcasts  # each broadcast has one receiver here
     assert abs(lossy.lost / n - 0.3) < 5 * math.sqrt(0.3 * 0.7 / n)
 
 
-def test_fleet_stepper_refuses_cooperative_and_departures_by_name():
-    assert "cooperative" in fleet_unsupported(_coop())
+def _reference_network(coop, period, delay, loss, rng, steps, active, res):
+    """The network as written before it was compiled (a FIFO of broadcasts, NumPy draws): the
+    stamps each receiver holds after every step."""
+    n = len(coop)
+    r_stamp = np.full((n, n), -np.inf)
+    pending = []
+    out = []
+    lost = 0
+    for k in range(steps):
+        if k % period == 0:
+            senders = np.flatnonzero(coop & active[k])
+            if senders.size:
+                got = np.broadcast_to(coop[:, None], (n, senders.size)).copy()
+                got[senders, np.arange(senders.size)] = False
+                if loss > 0.0:
+                    drop = rng.random((n, senders.size)) < loss
+                    lost += int((drop & got).sum())
+                    got &= ~drop
+                pending.append((k + delay, senders, k * 0.1, got))
+        while pending and pending[0][0] <= k:
+            _, senders, stamp, got = pending.pop(0)
+            r, c = np.nonzero(got)
+            r_stamp[r, senders[c]] = stamp
+        out.append(r_stamp.copy())
+    return out, lost
+
+
+@pytest.mark.parametrize("rate, latency, loss", [(10.0, 0.0, 0.3), (2.0, 1.0, 0.5), (1.0, 0.35, 0.0), (0.5, 3.0, 0.2)])
+def test_compiled_network_delivers_as_the_fifo_reference(rate, latency, loss):
+    n = 5
+    d = {"format": "uavdaa-scenario/1", "name": "t",
+         "parameters": {"intent": {"rate_hz": rate, "latency_s": latency, "loss": loss}},
+         "vehicles": [{"id": f"v{i}", "start": [100.0 * i, 0.0], "goal": [100.0 * i, 900.0], "speed": 14.0,
+                       "cooperative": i != 2} for i in range(n)]}
+    sc = scenario_from_dict(d)
+    net = IntentNetwork(sc, seed=7)
+    act_rng = np.random.default_rng(0)
+    steps = 120
+    active = act_rng.random((steps, n)) < 0.8
+    pos = np.zeros((n, 2))
+    ref, lost = _reference_network(net.coop, net.period, net.delay, loss, IntentNetwork(sc, seed=7).rng, steps,
+                                   active, None)
+    for k in range(steps):
+        net.tick(k, pos, np.full(n, 14.0), active[k])
+        held = np.where(np.isfinite(net.r_stamp), net.r_stamp, -np.inf)
+        np.testing.assert_array_equal(held, ref[k], err_msg=f"step {k}")
+    assert net.lost == lost
+
+
+def test_fleet_stepper_flies_cooperative_and_departures_and_refuses_what_it_cannot():
+    assert fleet_unsupported(_coop(law="dgc-coop")) is None
     dep = load_scenario("head-on", overrides=["vehicles.1.departure=10"])
-    assert "departure" in fleet_unsupported(dep)
-    assert simulate(_coop(), engine="auto", record_decisions=False).engine == "step"
+    assert fleet_unsupported(dep) is None
+    assert simulate(_coop(law="dgc-coop"), engine="auto", record_decisions=False).engine == "fleet"
+    pso = load_scenario("head-on", overrides=["vehicles.1.departure=10", "vehicles.1.guidance=pso"])
+    assert "PSO with a departure time" in fleet_unsupported(pso)
+    exact = _coop(law="dgc-coop")
+    assert "probability 'exact'" in fleet_unsupported(exact, fleet_law_overrides={"dgc-coop": {"probability": "exact"}})
 
 
 def test_a_vehicle_is_in_the_air_from_its_departure_to_its_arrival():
@@ -118,3 +170,29 @@ def test_utm_name_and_options():
         load_scenario("utm:2,colour=red")
     with pytest.raises(ValidationError, match="DENSITY"):
         load_scenario("utm:dense")
+
+
+def test_the_reciprocal_rule_flies_alike_on_both_engines(monkeypatch):
+    """The stand-on vehicle (v0, first filed) is made to broadcast that it resolves against v1 on
+    one side, then the other; v1 takes that side where its own choice differs (DGCCoop._forced),
+    and the fleet stepper, whose compiled step runs the same rule, flies step for step alike."""
+    from uavdaa.guidance.dgc_coop import DGCCoop
+    from uavdaa.sim.fleet import FleetStepper
+
+    forced = []
+    orig = DGCCoop._forced
+    monkeypatch.setattr(DGCCoop, "_forced", lambda self, *a: forced.append(a[2]) or orig(self, *a))
+    sc = _coop(law="dgc-coop", latency_s=0.3, loss=0.1)
+    for their_side in (1, -1):
+        sim = Simulation(sc, seed=2, record_decisions=False)
+        st = FleetStepper(sc, seed=2, sensing="dense")
+        while not sim.done:
+            for net, head in ((sim.intent, sim.heading), (st.intent, st.heading)):
+                net.res_resolving[0], net.res_side[0], net.res_aim[0], net.res_defining[0] = (True, their_side,
+                                                                                              head[0], 1)
+            sim.step()
+            st.step()
+            np.testing.assert_array_equal(st.pos, sim.pos, err_msg=f"side {their_side}, step {sim.k}")
+        assert st.done
+        np.testing.assert_array_equal(st.arrived_at, sim.arrived_at)
+    assert forced and set(forced) <= {1, -1}
