@@ -28,6 +28,8 @@ def add_arguments(p):
     g.add_argument("--density", metavar="D,D,...", help="dense: utm densities per km^2 (default 1,5,20,50)")
     g.add_argument("--utm-options", metavar="OPTS", help="dense: options of utm:DENSITY, e.g. size=2,window=60")
     g.add_argument("--laws", metavar="LAW,LAW,...", help="dense: the laws (default dgc,dgc-coop,orca,mvp,vo)")
+    g.add_argument("--no-degraded", action="store_true",
+                   help="dense: leave out the dgc-coop runs under degraded intent (20%% loss, 1 s latency)")
     g.add_argument("--ring-time-limit", type=float, metavar="S",
                    help="dense: cap the ring flights at S seconds (partial runs, for compute per step)")
     from uavdaa.cli.progress import add_quiet
@@ -110,6 +112,7 @@ def _dense(args):
                 law_class(law)
         s = dense_benchmark(args.out, rings=rings, densities=densities, laws=laws, seed=args.seed, quick=args.quick,
                             utm_options=args.utm_options, ring_time_limit=args.ring_time_limit,
+                            degraded=not args.no_degraded, engine=args.engine,
                             log=None if args.quiet else (lambda m: print(m, file=sys.stderr)))
     from uavdaa.experiments.dense import dense_markdown
 

@@ -1,7 +1,10 @@
 """Dense traffic: whole fleets flying one law on ``ring:N`` and ``utm:DENSITY`` (``uavdaa reproduce dense``).
 
 Every guided vehicle flies the law (``--fleet``; a law that shares intent makes them cooperative)
-in the readable step loop, which tracks, besides the run's metrics, every pair of vehicles:
+on the compiled fleet stepper where it flies the law (DGC, DGC-coop: `uavdaa.sim.fleet`, its
+sensing 'auto': dense draw for draw up to 64 vehicles, sparse beyond), else in the readable step
+loop (ORCA, MVP, VO); either way the flight is stepped from Python, which tracks, besides the run's
+metrics, every pair of vehicles:
 
 * a **loss of separation** is a pair coming closer than R0 after being farther (counted once per
   entry), an **NMAC** the same at the NMAC radius; both per flight hour of the fleet (the time
@@ -9,8 +12,10 @@ in the readable step loop, which tracks, besides the run's metrics, every pair o
 * the **arrival rate** is the share of flights that reach their goal within the time limit, the
   **delay** of a flight its flight time less the straight flight's, (|goal - start| - capture
   radius) / speed, averaged over the arrived flights;
-* the **compute per step** is the time all the laws' decisions of a step take together (ms),
-  averaged over the steps (one process, one core).
+* the **compute per step** is, in the step loop, the time all the laws' decisions of a step take
+  together, on the fleet stepper the time of its whole compiled step (sensing, intent network,
+  decisions, motion and metrics), in ms averaged over the steps (one process, one core);
+  ``engine`` says which.
 
 The experiment's declaration (scenarios, laws, the cooperative variant under intent loss and
 latency) is ``dense_traffic`` in ``uavdaa/data/paper-experiments.json``.
@@ -50,31 +55,40 @@ def _pairs_within(pos, idx, radius):
 
 
 def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | None = None,
-              time_limit: float | None = None, law_params: dict | None = None) -> dict:
+              time_limit: float | None = None, law_params: dict | None = None, engine: str = "auto") -> dict:
     """Fly scenario ``spec`` with every guided vehicle on ``law``; the row of figures (see the module notes).
 
     ``overrides`` are ``--set`` strings applied after the fleet's; ``time_limit`` (s) caps the flight
     (a partial run: arrivals and delays then count the flights that arrived by then);
-    ``law_params`` are keyword parameters of the law for every vehicle.
+    ``law_params`` are keyword parameters of the law for every vehicle; ``engine`` 'auto' flies on
+    the fleet stepper when it can fly the run, 'step' always in the step loop (the same flight).
     """
     from uavdaa.scenario.io import fleet_override_list
     from uavdaa.scenario.io import load_scenario
     from uavdaa.sim.engine import Simulation
+    from uavdaa.sim.fleet import FleetStepper, fleet_unsupported
 
     ov = fleet_override_list(spec, law) + list(overrides)
     if time_limit is not None:
         ov.append(f"parameters.time_limit={float(time_limit)}")
     sc = load_scenario(spec, overrides=ov)
     p = sc.parameters
-    sim = Simulation(sc, seed=seed, record_decisions=False,
-                     fleet_law_overrides={law: dict(law_params)} if law_params else None)
+    flo = {law: dict(law_params)} if law_params else None
+    fleet = engine != "step" and fleet_unsupported(sc, fleet_law_overrides=flo) is None
+    if fleet:
+        sim = FleetStepper(sc, seed=seed, fleet_law_overrides=flo)
+    else:
+        sim = Simulation(sc, seed=seed, record_decisions=False, fleet_law_overrides=flo)
     los, nmac = set(), set()
     n_los = n_nmac = 0
     air_time = 0.0
     wall = 0.0
+    cpu = 0.0
     while not sim.done:
         t0 = time.perf_counter()
+        c0 = time.process_time()
         sim.step()
+        cpu += time.process_time() - c0
         wall += time.perf_counter() - t0
         idx = np.flatnonzero(sim.active)
         air_time += idx.size * p.dt
@@ -102,8 +116,10 @@ def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | 
         "nmacs": n_nmac, "nmac_per_flight_hour": n_nmac / hours if hours > 0 else None,
         "arrival_rate": float(arrived.mean()), "all_arrived": bool(arrived.all()),
         "mean_delay_s": float(delay.mean()) if delay.size else None,
-        "compute_per_step_ms": 1e3 * float(sim.compute.sum()) / steps,
+        "engine": "fleet" if fleet else "step",
+        "compute_per_step_ms": 1e3 * (sim.wall_time if fleet else float(sim.compute.sum())) / steps,
         "wall_per_step_ms": 1e3 * wall / steps,
+        "cpu_per_step_ms": 1e3 * cpu / steps,  # the process's CPU time per step (a shared machine's load aside)
         "time_limit_s": p.time_limit,
         "intent": {"rate_hz": p.intent.rate_hz, "latency_s": p.intent.latency_s, "loss": p.intent.loss},
     }
@@ -127,11 +143,13 @@ def dense_runs(rings=(), densities=(), *, laws=DENSE_LAWS, degraded=True, utm_op
 
 
 def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0, quick: bool = False,
-                    utm_options: str | None = None, ring_time_limit=None, log=None) -> dict:
+                    utm_options: str | None = None, ring_time_limit=None, log=None, degraded: bool = True,
+                    engine: str = "auto") -> dict:
     """Fly the dense-traffic benchmark and write ``dense.json`` and ``dense.md`` in ``out``.
 
     Defaults from the experiments file (``dense_traffic``); ``quick`` takes its ``quick`` lists
-    (small fleets, for CI). Returns the summary written to ``dense.json``.
+    (small fleets, for CI); ``degraded`` False leaves out the dgc-coop runs under degraded intent;
+    ``engine`` as `fly_dense`. Returns the summary written to ``dense.json``.
     """
     from uavdaa.files import atomic_write_text
     from uavdaa.guidance.registry import UnknownLawError, make_law
@@ -152,24 +170,49 @@ def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0
         except (UnknownLawError, ImportError) as e:
             notes.append(f"{law} left out: {e}")
     log = log or (lambda msg: None)
+    load0 = _load()
     rows = []
     t0 = time.perf_counter()
     for spec_, law, ov, label, tl in dense_runs(rings, densities, laws=tuple(ok), utm_options=utm_options,
-                                                  ring_time_limit=ring_time_limit):
+                                                  ring_time_limit=ring_time_limit, degraded=degraded):
         t1 = time.perf_counter()
-        row = fly_dense(spec_, law, seed=seed, overrides=ov, label=label, time_limit=tl)
+        row = fly_dense(spec_, law, seed=seed, overrides=ov, label=label, time_limit=tl, engine=engine)
         rows.append(row)
         log(f"dense: {row['scenario']} {label}: min {row['fleet_min_separation_vehicles_m']:.1f} m, LoS "
             f"{row['losses_of_separation']}, arrived {row['arrival_rate']:.3f}, delay {row['mean_delay_s']}, "
             f"{time.perf_counter() - t1:.0f} s")
     summary = {"command": {"rings": list(rings), "densities": list(densities), "laws": list(ok), "seed": seed,
-                           "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit},
-               "rows": rows, "notes": notes, "wall_time_s": time.perf_counter() - t0}
+                           "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit,
+                           "degraded": degraded, "engine": engine},
+               "rows": rows, "notes": notes, "wall_time_s": time.perf_counter() - t0,
+               "machine": {"cpu": _cpu_name(), "load_before": load0, "load_after": _load()}}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "dense.json", json.dumps(summary, indent=2) + "\n")
     atomic_write_text(out / "dense.md", dense_markdown(summary))
     return summary
+
+
+def _load():
+    """The 1, 5 and 15 min load averages (a shared machine's compute figures depend on them), or None."""
+    import os
+
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def _cpu_name():
+    import platform
+
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def _f(x, nd=1):
@@ -180,14 +223,18 @@ def dense_markdown(summary: dict) -> str:
     """The benchmark's table (one row per scenario and law)."""
     lines = ["# Dense traffic", "",
              "| scenario | law | vehicles | min sep (m) | LoS | LoS / fl. h | NMAC | arrived | mean delay (s) | "
-             "compute / step (ms) |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "compute / step (ms) | CPU / step (ms) | engine |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in summary["rows"]:
         lines.append(f"| {r['scenario']} | {r['law']} | {r['vehicles']} | {_f(r['fleet_min_separation_vehicles_m'])} | "
                      f"{r['losses_of_separation']} | {_f(r['los_per_flight_hour'], 2)} | {r['nmacs']} | "
-                     f"{r['arrival_rate']:.3f} | {_f(r['mean_delay_s'])} | {_f(r['compute_per_step_ms'], 2)} |")
+                     f"{r['arrival_rate']:.3f} | {_f(r['mean_delay_s'])} | {_f(r['compute_per_step_ms'], 2)} | "
+                     f"{_f(r.get('cpu_per_step_ms'), 2)} | {r.get('engine', 'step')} |")
     c = summary["command"]
     lines += ["", f"Seed {c['seed']}; utm options '{c['utm_options']}'; ring time limit "
                   f"{c['ring_time_limit'] or 'as the scenario'}; wall time {summary['wall_time_s']:.0f} s."]
+    m = summary.get("machine")
+    if m:
+        lines.append(f"CPU {m['cpu']}; load average {m['load_before']} before, {m['load_after']} after.")
     lines += [f"Note: {n}" for n in summary["notes"]]
     return "\n".join(lines) + "\n"
 

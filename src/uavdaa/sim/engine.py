@@ -3,7 +3,7 @@
 `Simulation` is the stepper (``perceive`` / ``step`` / ``done`` / ``result``), which the Gymnasium
 environments and `simulate` drive; any object that implements `uavdaa.GuidanceLaw` flies in it.
 The compiled fleet stepper (`uavdaa.sim.fleet`) flies the same scenarios for the laws it compiles
-(DGC, straight, APF and PSO) with the same setup (`uavdaa.sim.setup`), step (`uavdaa.kinematics`) and metrics
+(DGC, DGC-coop, straight, APF and PSO) with the same setup (`uavdaa.sim.setup`), step (`uavdaa.kinematics`) and metrics
 (`uavdaa.sim.metrics`); `simulate(engine=...)` chooses between them.
 """
 from __future__ import annotations
@@ -374,7 +374,7 @@ def simulate(scenario, *, method=None, laws=None, seed=0, rng=None, filter=None,
     progress : callable, optional
         ``progress(k, steps_max)`` after every step.
     engine : {'step', 'fleet', 'auto'}
-        'step' the readable loop; 'fleet' the compiled stepper (DGC, straight, APF and PSO laws, no decision
+        'step' the readable loop; 'fleet' the compiled stepper (DGC, DGC-coop, straight, APF and PSO laws, no decision
         records; refuses by name what it cannot fly); 'auto' the fleet stepper when it can fly the
         scenario and no decision records are asked for, else the step loop. ``result.engine`` and
         the metrics' ``engine`` say which ran.

@@ -1,11 +1,14 @@
 """The fast fleet stepper: every vehicle's sensing, DGC decision and motion in compiled loops.
 
 `uavdaa.sim.engine.simulate` is the readable reference (and the test oracle); this module flies
-the same scenarios, for fleets in which every vehicle flies 'dgc', 'straight', 'apf' or 'pso', with the same
-semantics step for step, and scales to 10 000 vehicles:
+the same scenarios, for fleets in which every vehicle flies 'dgc', 'dgc-coop', 'straight', 'apf' or 'pso', with the
+same semantics step for step (cooperative vehicles, the intent network and departures included), and scales
+to 10 000 vehicles:
 
 * one compiled step (`_step`) does sensing, all decisions (the compiled `dgc_decide` called from a
-  numba loop over vehicles, each vehicle's intruders given as a CSR row; APF's `apf_rate_kernel` on
+  numba loop over vehicles, each vehicle's intruders given as a CSR row, for DGC-coop first treated by
+  `coop_kernel.treat_rows` and checked by `coop_kernel.reciprocal_side` as `DGCCoop.command` does; the
+  intent network's `intent_tick` before sensing, departures after motion; APF's `apf_rate_kernel` on
   the same row; PSO's `pso_follow_rate` along the plan made before flight), kinematics, metrics and
   arrivals; a compiled run loop (`_run`) repeats it, so a whole flight costs one Python call;
 * **dense sensing** reproduces the engine exactly: the same noise draws from the same
@@ -27,10 +30,10 @@ Both engines share the setup (`uavdaa.sim.setup`: zones in force, initial headin
 laws), the arc step (`uavdaa.kinematics.arc_step_kernel`), the laws' compiled
 cores (`straight_heading_rate`, `apf_rate_kernel`, `pso_follow_rate`; PSO plans with `PSO.optimise` on
 both) and the metrics (`uavdaa.sim.metrics`). What this stepper does not fly it refuses by name
-(`fleet_unsupported`): recorded trajectories, the Kalman filter, laws other than DGC, straight, APF and
-PSO (and subclasses of them), sensor dropouts with sparse
-sensing. It keeps no decision records (``records`` is empty; the ownship's side switches are counted
-inside the loop), and ``compute_time`` apportions the measured wall time of the run to the vehicles
+(`fleet_unsupported`): recorded trajectories, the Kalman filter, laws other than DGC, DGC-coop, straight,
+APF and PSO (and subclasses of them), sensor dropouts with sparse sensing, PSO vehicles departing after 0,
+dgc-coop with probability 'exact'. It keeps no decision records (``records`` is empty; the ownship's
+side switches are counted inside the loop), and ``compute_time`` apportions the measured wall time of the run to the vehicles
 by their numbers of decisions. See docs/performance.md.
 """
 from __future__ import annotations
