@@ -173,6 +173,20 @@ def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0
     load0 = _load()
     rows = []
     t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    def write():  # after every run: an interrupted benchmark keeps the rows flown
+        summary = {"command": {"rings": list(rings), "densities": list(densities), "laws": list(ok), "seed": seed,
+                               "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit,
+                               "degraded": degraded, "engine": engine},
+                   "rows": rows, "notes": notes, "wall_time_s": time.perf_counter() - t0,
+                   "machine": {"cpu": _cpu_name(), "load_before": load0, "load_after": _load()}}
+        atomic_write_text(out / "dense.json", json.dumps(summary, indent=2) + "\n")
+        atomic_write_text(out / "dense.md", dense_markdown(summary))
+        return summary
+
+    summary = write()
     for spec_, law, ov, label, tl in dense_runs(rings, densities, laws=tuple(ok), utm_options=utm_options,
                                                   ring_time_limit=ring_time_limit, degraded=degraded):
         t1 = time.perf_counter()
@@ -180,16 +194,8 @@ def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0
         rows.append(row)
         log(f"dense: {row['scenario']} {label}: min {row['fleet_min_separation_vehicles_m']:.1f} m, LoS "
             f"{row['losses_of_separation']}, arrived {row['arrival_rate']:.3f}, delay {row['mean_delay_s']}, "
-            f"{time.perf_counter() - t1:.0f} s")
-    summary = {"command": {"rings": list(rings), "densities": list(densities), "laws": list(ok), "seed": seed,
-                           "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit,
-                           "degraded": degraded, "engine": engine},
-               "rows": rows, "notes": notes, "wall_time_s": time.perf_counter() - t0,
-               "machine": {"cpu": _cpu_name(), "load_before": load0, "load_after": _load()}}
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "dense.json", json.dumps(summary, indent=2) + "\n")
-    atomic_write_text(out / "dense.md", dense_markdown(summary))
+            f"{row['compute_per_step_ms']:.2f} ms per step, {time.perf_counter() - t1:.0f} s")
+        summary = write()
     return summary
 
 
