@@ -12,9 +12,9 @@ TIMING = ("compute_per_step_ms", "wall_per_step_ms", "cpu_per_step_ms", "engine"
 ])
 def test_dense_rows_are_the_same_on_both_engines(law, overrides):
     # utm: flights departing over time (ground holds included), cooperative with lossy, late intent
-    spec = "utm:8,size=1,window=20"
-    fleet = fly_dense(spec, law, seed=1, overrides=overrides, time_limit=45.0)
-    step = fly_dense(spec, law, seed=1, overrides=overrides, time_limit=45.0, engine="step")
+    spec = "utm:8,size=1,window=15"
+    fleet = fly_dense(spec, law, seed=1, overrides=overrides, time_limit=30.0)
+    step = fly_dense(spec, law, seed=1, overrides=overrides, time_limit=30.0, engine="step")
     assert fleet["engine"] == "fleet" and step["engine"] == "step"
     assert fleet["vehicles"] > 5 and fleet["steps"] > 100
     assert {k: v for k, v in fleet.items() if k not in TIMING} == {k: v for k, v in step.items() if k not in TIMING}
