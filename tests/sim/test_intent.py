@@ -71,7 +71,7 @@ def test_network_rate_latency_and_loss():
     assert abs(lossy.lost / n - 0.3) < 5 * math.sqrt(0.3 * 0.7 / n)
 
 
-def _reference_network(coop, period, delay, loss, rng, steps, active, res):
+def _reference_network(coop, period, delay, loss, rng, steps, active):
     """The network as written before it was compiled (a FIFO of broadcasts, NumPy draws): the
     stamps each receiver holds after every step."""
     n = len(coop)
@@ -112,7 +112,7 @@ def test_compiled_network_delivers_as_the_fifo_reference(rate, latency, loss):
     active = act_rng.random((steps, n)) < 0.8
     pos = np.zeros((n, 2))
     ref, lost = _reference_network(net.coop, net.period, net.delay, loss, IntentNetwork(sc, seed=7).rng, steps,
-                                   active, None)
+                                   active)
     for k in range(steps):
         net.tick(k, pos, np.full(n, 14.0), active[k])
         held = np.where(np.isfinite(net.r_stamp), net.r_stamp, -np.inf)
