@@ -3,7 +3,7 @@
 `Simulation` is the stepper (``perceive`` / ``step`` / ``done`` / ``result``), which the Gymnasium
 environments and `simulate` drive; any object that implements `uavdaa.GuidanceLaw` flies in it.
 The compiled fleet stepper (`uavdaa.sim.fleet`) flies the same scenarios for the laws it compiles
-(DGC, straight, APF and PSO) with the same setup (`uavdaa.sim.setup`), step (`uavdaa.kinematics`) and metrics
+(DGC, DGC-coop, straight, APF and PSO) with the same setup (`uavdaa.sim.setup`), step (`uavdaa.kinematics`) and metrics
 (`uavdaa.sim.metrics`); `simulate(engine=...)` chooses between them.
 """
 from __future__ import annotations
@@ -92,7 +92,6 @@ class Simulation:
         self.departed_at = np.where(self.active, 0.0, np.nan)  # when each guided vehicle took off (s)
         # intent sharing among cooperative vehicles (sim.intent); None when no vehicle shares
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
-        self._resolution = [(False, None, math.nan, None)] * n
         self.arrived_at = np.full(n, np.nan)
         self.must_arrive = np.array([not self.scripted[i] and (i == 0 or self.sees[i] == "all") for i in range(n)])
         self.guided = np.array([not s for s in self.scripted], dtype=np.bool_)
@@ -205,7 +204,7 @@ class Simulation:
         p = self.scenario.parameters
         n = self.n
         if self.intent is not None:
-            self.intent.tick(self.k, self.pos, self.speed, self.active, self._resolution)
+            self.intent.tick(self.k, self.pos, self.speed, self.active)
         if self.observers:
             zp, zv, sig = measure(self.rng, self.pos, self.vel, (len(self.observers), n), p.sensor.sigma,
                                   p.sensor.velocity_sigma, self.extra_sigma, p.sensor.dropout)
@@ -267,10 +266,7 @@ class Simulation:
             u[i] = c.heading_rate
             self._on_command(i, c)
             if self.intent is not None and self.intent.coop[i]:
-                rec = c.record
-                resolving = getattr(rec, "status", None) == "resolving"
-                self._resolution[i] = (resolving, getattr(rec, "side", None), float(getattr(rec, "target", math.nan))
-                                       if resolving else math.nan, getattr(rec, "defining_object", None))
+                self.intent.decided(i, c.record)
             if i == 0:
                 count_episode(self.A, getattr(c.record, "status", None) in RESOLUTION_STATUSES)
             if i == 0 and c.record is not None:
@@ -391,7 +387,7 @@ def simulate(scenario, *, method=None, laws=None, seed=0, rng=None, filter=None,
     progress : callable, optional
         ``progress(k, steps_max)`` after every step.
     engine : {'step', 'fleet', 'auto'}
-        'step' the readable loop; 'fleet' the compiled stepper (DGC, straight, APF and PSO laws, no decision
+        'step' the readable loop; 'fleet' the compiled stepper (DGC, DGC-coop, straight, APF and PSO laws, no decision
         records; refuses by name what it cannot fly); 'auto' the fleet stepper when it can fly the
         scenario and no decision records are asked for, else the step loop. ``result.engine`` and
         the metrics' ``engine`` say which ran.
