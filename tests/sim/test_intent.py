@@ -1,5 +1,6 @@
 """Intent sharing, departures and the utm:DENSITY built-in in the step loop; the fleet stepper's refusals."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,3 +119,30 @@ def test_utm_name_and_options():
         load_scenario("utm:2,colour=red")
     with pytest.raises(ValidationError, match="DENSITY"):
         load_scenario("utm:dense")
+
+
+def test_utm_ed269_zones_tile_the_published_sample():
+    from uavdaa.scenario.importers.zones import read_ed269
+
+    sample = read_ed269(Path(__file__).resolve().parents[1] / "data" / "geozones" / "cis_source_sample_ed269.json")
+    zone = np.array(sample.obstacles[0]["vertices"])
+    sc = load_scenario("utm:3,size=2,window=20,zones=ed269,seed=1")
+    assert sc.name == "utm-3-2km-seed1-ed269"
+    a = utm(3.0, seed=1, window=20.0, side=2000.0, zones="ed269")
+    assert a == utm(3.0, seed=1, window=20.0, side=2000.0, zones="ed269")  # deterministic from the seed
+    assert a["vehicles"] != utm(3.0, seed=2, window=20.0, side=2000.0, zones="ed269")["vehicles"]
+    assert len(sc.obstacles) == 4  # 2 x 2 tiles over 2 km at 1250 m
+    centres = set()
+    for o in sc.obstacles:
+        assert o.restriction == "REQ_AUTHORISATION"
+        shift = np.asarray(o.vertices) - zone  # each tile is the sample zone, translated
+        assert np.allclose(shift, shift[0])
+        centres.add(tuple(np.round(shift[0], 6)))
+    assert centres == {(x, y) for x in (-625.0, 625.0) for y in (-625.0, 625.0)}
+    assert tuple(sc.origin_lonlat) == pytest.approx(sample.origin_lonlat)
+    from uavdaa.geometry.polygon import signed_distance
+
+    for v in sc.vehicles:  # origins and destinations at least R0 outside every zone
+        for pt in (v.start, v.goal):
+            assert all(float(signed_distance(np.asarray(pt), np.asarray(o.vertices))) > sc.parameters.R0
+                       for o in sc.obstacles)

@@ -127,10 +127,13 @@ def ring(n: int, *, radius: float | None = None, with_obstacles: bool | None = N
 UTM_SIDE = 5000.0  # m: the side of the utm:DENSITY square
 UTM_TILE = 1250.0  # m: spacing of the tiles of the paper's three zones (4 x 4 over the square)
 UTM_SPEED = 14.0  # m/s, the paper's UAV speed
+UTM_ZONES = ("paper", "ed269", "none")
+# EUROCAE ED-269's published sample (interuss/monitoring, Apache-2.0; the copy in tests/data/geozones)
+ED269_SAMPLE = "data/zones/ed269-sample.json"
 
 
 def _utm_options(text: str) -> dict:
-    """``DENSITY[,seed=S][,window=W][,size=KM][,zones=paper|none]`` -> keyword arguments of `utm`."""
+    """``DENSITY[,seed=S][,window=W][,size=KM][,zones=paper|ed269|none]`` -> keyword arguments of `utm`."""
     head, *items = text.split(",")
     try:
         out = {"density": float(head)}
@@ -147,13 +150,13 @@ def _utm_options(text: str) -> dict:
                 out["side"] = 1000.0 * float(value)
                 if not 1.0 <= out["side"] / 1000.0 <= 50.0:
                     raise ValueError
-            elif key == "zones" and value in ("paper", "none"):
+            elif key == "zones" and value in UTM_ZONES:
                 out["zones"] = value
             else:
                 raise ValueError
         except ValueError:
             raise ValidationError(f"utm:{text}: bad option {item!r} (options: seed=INT, window=SECONDS, "
-                                  f"size=KM (1 to 50), zones=paper|none)") from None
+                                  f"size=KM (1 to 50), zones=paper|ed269|none)") from None
     return out
 
 
@@ -166,7 +169,9 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
     depart over ``window`` s as a Poisson process at the rate that keeps the number in the air
     (Little's law: the number in the air over the mean flight time). Origins and destinations are
     uniform in the square, outside the zones by R0 (``zones='paper'``: the paper's three zones tiled
-    at 1250 m, 4 x 4 over 5 km; 'none': open sky), with a straight flight of at least 500 m; an origin closer
+    at 1250 m, 4 x 4 over 5 km; 'ed269': the zone of EUROCAE ED-269's published sample file, read by
+    `uavdaa.scenario.importers.zones.read_ed269` about its centroid and tiled the same way, keeping its
+    restriction and limits; 'none': open sky), with a straight flight of at least 500 m; an origin closer
     than 2 R0 to any other flight in the air at its departure (flying straight) is drawn again. All
     draws take one `numpy.random.Generator` seeded with ``seed``; the vehicles are in order of
     departure (the ownship first), all at 14 m/s, all seeing all.
@@ -181,15 +186,22 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
         raise ValidationError(f"utm: window must be non-negative, got {window!r}")
     rng = np.random.default_rng(int(seed))
     half = side / 2.0
+    if zones not in UTM_ZONES:
+        raise ValidationError(f"utm: zones must be one of {', '.join(UTM_ZONES)}, got {zones!r}")
     obstacles = []
-    if zones == "paper":
+    origin = _paper().get("origin_lonlat")
+    if zones != "none":
+        tile, origin = _utm_tile(zones)
         k = max(1, int(round(side / UTM_TILE)))
         centres = [(-(k - 1) / 2 + i) * UTM_TILE for i in range(k)]
         for cy in centres:
             for cx in centres:
-                for o in _paper()["obstacles"]:
-                    v = [[x + cx, y + cy] for x, y in o["vertices"]]
-                    obstacles.append({"name": f"{o['name']} ({cx:+.0f}, {cy:+.0f})", "vertices": v})
+                for o in tile:
+                    here = {"name": f"{o['name']} ({cx:+.0f}, {cy:+.0f})",
+                            "vertices": [[x + cx, y + cy] for x, y in o["vertices"]]}
+                    if "identifier" in o:
+                        here["identifier"] = f"{o['identifier']} ({cx:+.0f}, {cy:+.0f})"
+                    obstacles.append({**o, **here})
     polys = [np.array(o["vertices"], dtype=float) for o in obstacles]
 
     def free(pt):
@@ -263,15 +275,31 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
     params["R0"] = R0
     return {
         "format": FORMAT,
-        "name": f"utm-{density:g}" + (f"-{side / 1000:g}km" if side != UTM_SIDE else "") + (f"-seed{seed}" if seed else ""),
+        "name": f"utm-{density:g}" + (f"-{side / 1000:g}km" if side != UTM_SIDE else "") + (f"-seed{seed}" if seed else "")
+                + ("-ed269" if zones == "ed269" else ""),
         "about": f"{len(flights)} random origin-destination flights in a {side / 1000:g} km square at {density:g} UAVs "
                  f"per km^2 in the air ({n_air}), departing over {window:g} s"
-                 + (f", among the paper's three zones tiled ({len(obstacles)} zones)." if zones == "paper" else ", open sky."),
-        "origin_lonlat": _paper().get("origin_lonlat"),
+                 + {"paper": f", among the paper's three zones tiled ({len(obstacles)} zones).",
+                    "ed269": f", among the ED-269 sample zone tiled ({len(obstacles)} zones).",
+                    "none": ", open sky."}[zones],
+        "origin_lonlat": origin,
         "parameters": params,
         "obstacles": obstacles,
         "vehicles": vehicles,
     }
+
+
+def _utm_tile(zones: str):
+    """The zones of one utm tile (obstacle dicts, metres about the tile's centre) and the origin (lon, lat)."""
+    if zones == "paper":
+        paper = _paper()
+        return paper["obstacles"], paper.get("origin_lonlat")
+    from uavdaa.scenario.importers.zones import read_ed269
+
+    with resources.as_file(resources.files("uavdaa").joinpath(ED269_SAMPLE)) as path:
+        zs = read_ed269(path)
+    tile = [{k: v for k, v in o.items() if k != "source"} for o in zs.obstacles]
+    return tile, list(zs.origin_lonlat)
 
 
 def _fast_point(sign: float) -> list:
@@ -325,7 +353,7 @@ def builtin_names():
     out.append(("ring:N", "N UAVs on a ring, each to its opposite point (N <= 9: the paper's ring and obstacles)"))
     out.append(("utm:DENSITY", "Random origin-destination flights over 5 km x 5 km at DENSITY UAVs per km^2 in the air, "
                                "departing over time, among the paper's zones tiled (options ,seed=S ,window=W ,size=KM "
-                               ",zones=none)"))
+                               ",zones=ed269|none)"))
     return out
 
 
