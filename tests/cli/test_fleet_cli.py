@@ -43,5 +43,13 @@ def test_reproduce_dense_writes_its_table(tmp_path):
         assert (r["losses_of_separation"] > 0) == (r["fleet_min_separation_vehicles_m"] < r["R0_m"])
         assert r["mean_delay_s"] >= -0.1
     assert "| ring-2 | dgc-coop |" in (tmp_path / "dense.md").read_text()
+    # --resume keeps the rows of the folder and flies only the missing runs, in table order
+    p = run("reproduce", "dense", "--out", str(tmp_path), "--ring", "2", "--density", "", "--laws", "dgc,straight",
+            "--resume")
+    assert p.returncode == 0, p.stderr
+    assert "ring:2 dgc: kept" in p.stderr and "ring:2 straight: kept" not in p.stderr
+    s2 = json.loads((tmp_path / "dense.json").read_text())
+    assert [r["law"] for r in s2["rows"]] == laws + ["straight"]
+    assert s2["rows"][:3] == s["rows"]  # kept as they were, not flown again
     p = run("reproduce", "dense", "--out", str(tmp_path), "--ring", "1")
     assert p.returncode == 2 and "at least 2" in p.stderr

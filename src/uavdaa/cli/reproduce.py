@@ -30,6 +30,9 @@ def add_arguments(p):
     g.add_argument("--laws", metavar="LAW,LAW,...", help="dense: the laws (default dgc,dgc-coop,orca,mvp,vo)")
     g.add_argument("--ring-time-limit", type=float, metavar="S",
                    help="dense: cap the ring flights at S seconds (partial runs, for compute per step)")
+    g.add_argument("--resume", action="store_true",
+                   help="dense: keep the rows already in OUT/dense.json and fly only the missing runs; "
+                        "invocations resuming into the same folder merge their rows")
     from uavdaa.cli.progress import add_quiet
 
     add_quiet(p)
@@ -109,7 +112,7 @@ def _dense(args):
             for law in laws:
                 law_class(law)
         s = dense_benchmark(args.out, rings=rings, densities=densities, laws=laws, seed=args.seed, quick=args.quick,
-                            utm_options=args.utm_options, ring_time_limit=args.ring_time_limit,
+                            utm_options=args.utm_options, ring_time_limit=args.ring_time_limit, resume=args.resume,
                             log=None if args.quiet else (lambda m: print(m, file=sys.stderr)))
     from uavdaa.experiments.dense import dense_markdown
 

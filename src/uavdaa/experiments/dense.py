@@ -126,14 +126,65 @@ def dense_runs(rings=(), densities=(), *, laws=DENSE_LAWS, degraded=True, utm_op
     return out
 
 
+def run_key(spec: str, label: str, seed: int, time_limit) -> str:
+    """The identity of one run of the benchmark (a row of ``dense.json``, its ``key``)."""
+    return f"{spec}|{label}|seed={int(seed)}|limit={time_limit}"
+
+
+def _row_order(row) -> tuple:
+    """Rows in table order: ring before utm, by size, then the laws in `DENSE_LAWS` order, degraded last."""
+    spec, label = row["key"].split("|")[:2]
+    kind, _, rest = spec.partition(":")
+    size = float(rest.split(",")[0])
+    law = DENSE_LAWS.index(label) if label in DENSE_LAWS else len(DENSE_LAWS) + (label != DEGRADED[2])
+    return (kind != "ring", size, spec, law, label, row["key"])
+
+
+def _read_rows(out: Path) -> dict:
+    """The rows of ``out/dense.json`` by key ({} without the file; rows without a key are dropped)."""
+    f = out / "dense.json"
+    if not f.exists():
+        return {}
+    try:
+        rows = json.loads(f.read_text()).get("rows", [])
+    except (OSError, ValueError) as e:
+        raise ValidationError(f"{f}: cannot resume from it ({e})") from None
+    return {r["key"]: r for r in rows if isinstance(r, dict) and "key" in r}
+
+
+def _write_summary(out: Path, rows, resume: bool, head: dict) -> dict:
+    """Write ``dense.json`` / ``dense.md``: ``rows``, merged with the file's (under a lock) when resuming."""
+    from uavdaa.files import atomic_write_text
+
+    lock = open(out / ".dense.lock", "a")
+    try:
+        try:
+            import fcntl
+
+            fcntl.flock(lock, fcntl.LOCK_EX)  # another invocation resuming into the same folder
+        except ImportError:  # pragma: no cover - not POSIX: no concurrent invocations then
+            pass
+        merged = _read_rows(out) if resume else {}
+        merged.update({r["key"]: r for r in rows})
+        summary = dict(head, rows=sorted(merged.values(), key=_row_order))
+        atomic_write_text(out / "dense.json", json.dumps(summary, indent=2) + "\n")
+        atomic_write_text(out / "dense.md", dense_markdown(summary))
+    finally:
+        lock.close()
+    return summary
+
+
 def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0, quick: bool = False,
-                    utm_options: str | None = None, ring_time_limit=None, log=None) -> dict:
+                    utm_options: str | None = None, ring_time_limit=None, log=None, resume: bool = False) -> dict:
     """Fly the dense-traffic benchmark and write ``dense.json`` and ``dense.md`` in ``out``.
 
     Defaults from the experiments file (``dense_traffic``); ``quick`` takes its ``quick`` lists
-    (small fleets, for CI). Returns the summary written to ``dense.json``.
+    (small fleets, for CI). The files are rewritten after every run, so a stopped benchmark keeps
+    the rows it flew. ``resume``: the runs already in ``out/dense.json`` (same scenario, law, seed
+    and time limit: the row's ``key``) are not flown again, and the table holds every row of the
+    folder, those of other invocations resuming into it included (each write merges under a lock).
+    Returns the summary written to ``dense.json``.
     """
-    from uavdaa.files import atomic_write_text
     from uavdaa.guidance.registry import UnknownLawError, make_law
     from uavdaa.scenario.model import Parameters
 
@@ -152,23 +203,32 @@ def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0
         except (UnknownLawError, ImportError) as e:
             notes.append(f"{law} left out: {e}")
     log = log or (lambda msg: None)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    done = _read_rows(out) if resume else {}
     rows = []
     t0 = time.perf_counter()
+    head = {"command": {"rings": list(rings), "densities": list(densities), "laws": list(ok), "seed": seed,
+                        "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit,
+                        "resume": resume}, "notes": notes}
+    summary = None
     for spec_, law, ov, label, tl in dense_runs(rings, densities, laws=tuple(ok), utm_options=utm_options,
                                                   ring_time_limit=ring_time_limit):
+        key = run_key(spec_, label, seed, tl)
+        if key in done:
+            log(f"dense: {spec_} {label}: kept from {out / 'dense.json'}")
+            continue
         t1 = time.perf_counter()
         row = fly_dense(spec_, law, seed=seed, overrides=ov, label=label, time_limit=tl)
+        row["key"] = key
+        row["wall_time_s"] = time.perf_counter() - t1
         rows.append(row)
         log(f"dense: {row['scenario']} {label}: min {row['fleet_min_separation_vehicles_m']:.1f} m, LoS "
             f"{row['losses_of_separation']}, arrived {row['arrival_rate']:.3f}, delay {row['mean_delay_s']}, "
-            f"{time.perf_counter() - t1:.0f} s")
-    summary = {"command": {"rings": list(rings), "densities": list(densities), "laws": list(ok), "seed": seed,
-                           "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit},
-               "rows": rows, "notes": notes, "wall_time_s": time.perf_counter() - t0}
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "dense.json", json.dumps(summary, indent=2) + "\n")
-    atomic_write_text(out / "dense.md", dense_markdown(summary))
+            f"{row['wall_time_s']:.0f} s")
+        summary = _write_summary(out, rows, resume, dict(head, wall_time_s=time.perf_counter() - t0))
+    if summary is None:  # nothing flown: the table as it stands
+        summary = _write_summary(out, rows, resume, dict(head, wall_time_s=time.perf_counter() - t0))
     return summary
 
 
@@ -189,6 +249,8 @@ def dense_markdown(summary: dict) -> str:
     lines += ["", f"Seed {c['seed']}; utm options '{c['utm_options']}'; ring time limit "
                   f"{c['ring_time_limit'] or 'as the scenario'}; wall time {summary['wall_time_s']:.0f} s."]
     lines += [f"Note: {n}" for n in summary["notes"]]
+    if c.get("resume"):
+        lines.append("Resumed: rows already in the folder were kept, not flown again (wall time: this invocation's).")
     return "\n".join(lines) + "\n"
 
 
