@@ -197,3 +197,52 @@ def test_compiled_treatment_predicts_as_predict_intent():
     np.testing.assert_allclose(out_p[ok], ref_pos[ok], atol=1e-9)
     np.testing.assert_allclose(out_v[ok], ref_vel[ok], atol=1e-9)
     np.testing.assert_allclose(out_a, rows.age, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(speed=st.floats(1.0, 30.0), age=st.floats(0.0, 4.0), turn=st.floats(0.0, 1.5),
+       turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(-1.0, 1.0)), min_size=0, max_size=4))
+def test_an_unannounced_turn_keeps_the_sender_within_delta_of_its_intent(speed, age, turn, turns):
+    """Brute force: a sender whose heading leaves its message's by at most `turn` at any moment ends
+    within delta(a) = V a turn of the prediction; age_margin_kernel's sigma is sigma0 + delta / 3."""
+    from uavdaa.guidance.intent import T_COOPERATIVE, age_margin_kernel
+
+    h = 1e-3
+    n = int(round(age / h))
+    psi0 = 0.3
+    # heading offsets set at random instants, each within [-turn, turn]
+    offs = np.zeros(n)
+    for at, frac in sorted(turns):
+        offs[int(at * n):] = frac * turn
+    psi = psi0 + offs
+    true = np.array([speed * h * np.cos(psi).sum(), speed * h * np.sin(psi).sum()])
+    pred = speed * n * h * np.array([math.cos(psi0), math.sin(psi0)])
+    delta = speed * age * turn
+    assert math.dist(true, pred) <= delta + speed * h + 1e-9
+    code = np.array([T_COOPERATIVE])
+    sig = np.zeros(1)
+    vel = speed * np.array([[math.cos(psi0), math.sin(psi0)]])
+    age_margin_kernel(code, np.zeros((1, 2)), vel, np.array([age]), 3.0, 0.0, turn, 500.0, 500.0, 0.0, 0.0, 50.0,
+                      6.0, sig)
+    assert code[0] == T_COOPERATIVE and sig[0] == pytest.approx(3.0 + delta / 3.0)
+
+
+def test_an_aged_intent_widens_the_band_and_the_give_way_clearance():
+    law = DGCCoop()
+    goal = [[-1000.0, 0.0]]
+    # cooperative head-on intruder: sigma grows with the message's age, V a turn / 3
+    for age in (0.0, 2.0):
+        own, world = _head_on(_view(1, pos=[[200.0 + 14.0 * age, 0.0]], goal=goal, age=age))
+        treatment, keep, pos, vel, sig = law.treat(own, world)
+        assert treatment == {"other": COOPERATIVE}
+        assert sig[0] == pytest.approx(law.intent_sigma + 14.0 * age * law.unannounced_turn / 3.0)
+    # a lower-priority intruder whose plan passes 60 m from our track: left to give way while its
+    # intent is fresh (60 m > R0), taken into the bands once it is 2 s old (60 m < R0 + 14 m)
+    for age, want in ((0.0, GIVE_WAY), (2.0, COOPERATIVE)):
+        own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[150.0 + 14.0 * age, 60.0]], goal=[[-1000.0, 60.0]],
+                                    age=age), measured=(150.0, 60.0))
+        assert law.treat(own, world)[0] == {"other": want}
+    # with unannounced_turn = 0 an intent counts as exact at any age, as before
+    own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[178.0, 60.0]], goal=[[-1000.0, 60.0]], age=2.0),
+                          measured=(150.0, 60.0))
+    assert DGCCoop(unannounced_turn=0.0).treat(own, world)[0] == {"other": GIVE_WAY}

@@ -10,11 +10,13 @@ of it. Per intruder, per decision:
   is the paper's non-cooperative intruder (sensed position and velocity, sensor sigma), at once;
 * **prediction**: a cooperative intruder's position and velocity are those of its intent
   (`predict_intent`: along its plan, or along its aimed heading while it resolves), with the
-  uncertainty ``intent_sigma`` in eqs. (3) and (6) in place of the sensor's;
+  uncertainty sigma(a) = ``intent_sigma`` + delta(a) / 3 in eqs. (3) and (6) in place of the
+  sensor's, where delta(a) = V a ``unannounced_turn`` bounds how far a sender at speed V may be off
+  a message a s old (`uavdaa.guidance.intent.age_margin_kernel`);
 * **responsibility** (deterministic): of two cooperative vehicles the one of higher rank (lower
   priority: filed later) gives way. The stand-on vehicle leaves a cooperative give-way intruder
   out of its bands unless that intruder's intent (its resolution included) still brings it
-  within R0 of the stand-on vehicle's current track within ``give_way_horizon`` s;
+  within R0 + delta(a) of the stand-on vehicle's current track within ``give_way_horizon`` s;
 * **reciprocity**: when a vehicle resolves against a cooperative intruder of higher priority
   that is itself resolving against it, it takes the intruder's sense of rotation, so the two
   never mirror each other (both turn right or both turn left, each in its own frame).
@@ -29,7 +31,7 @@ import numpy as np
 
 from uavdaa.guidance.base import Command, law_config, require_positive
 from uavdaa.guidance.dgc import DGC, DGCRecord
-from uavdaa.guidance.intent import SIDE_CODES, T_COOPERATIVE, T_GIVE_WAY, treat_kernel
+from uavdaa.guidance.intent import SIDE_CODES, T_COOPERATIVE, T_GIVE_WAY, age_margin_kernel, treat_kernel
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -89,10 +91,16 @@ class DGCCoop(DGC):
         filtered error and lag (with the paper's sigma of 50 m, about 11 m and V tau = 14 m).
     stale_after : float
         Age (s) beyond which an intruder's latest intent no longer counts.
+    unannounced_turn : float
+        Largest heading change (rad) a sender may have made since the stamp of the message held of
+        it without announcing it (it changed its resolution, or the message announcing that was
+        late or lost). A sender flying at V is then at most delta(a) = V a ``unannounced_turn`` off
+        an intent a s old: its sigma in eqs. (3) and (6) is ``intent_sigma`` + delta(a) / 3, and a
+        give-way intruder is left out only while its intent clears the own track by R0 + delta(a).
+        0 trusts every intent as exact whatever its age.
     intent_sigma_growth : float
-        Growth (m/s) of that standard deviation with the age of the message: an intent ``a`` s old
-        counts ``intent_sigma + intent_sigma_growth * a`` (a turn its sender has not announced yet
-        moves it off its intent by up to V a |dpsi|).
+        A further growth (m/s) of that standard deviation with the age of the message: an intent
+        ``a`` s old counts ``intent_sigma + (intent_sigma_growth + V unannounced_turn / 3) * a``.
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
@@ -100,14 +108,15 @@ class DGCCoop(DGC):
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
-    >>> law.name, law.intent_sigma, law.give_way_horizon
-    ('dgc-coop', 3.0, 6.0)
+    >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn
+    ('dgc-coop', 3.0, 6.0, 0.5)
     """
 
     name = "dgc-coop"
     shares_intent: ClassVar[bool] = True  # `uavdaa run --fleet dgc-coop` makes its vehicles cooperative
     intent_sigma: float = 3.0
     conformance_bound: float = 100.0
+    unannounced_turn: float = 0.5
     intent_sigma_growth: float = 0.0
     stale_after: float = 3.0
     give_way_horizon: float = 6.0
@@ -116,7 +125,7 @@ class DGCCoop(DGC):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
-        for key in ("intent_sigma", "intent_sigma_growth"):
+        for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
                 raise ValueError(f"{key}: must be a non-negative number, got {v!r}")
@@ -157,11 +166,15 @@ class DGCCoop(DGC):
                             float(own.position[0]), float(own.position[1]), own.speed * math.cos(own.heading),
                             own.speed * math.sin(own.heading), p["stale_after"], p["conformance_bound"],
                             p["capture_radius"], p["R0"], p["give_way_horizon"], ipos, ivel, age)
+        isig = np.empty(near.size)
+        age_margin_kernel(code, ipos, ivel, age, p["intent_sigma"], p["intent_sigma_growth"], p["unannounced_turn"],
+                          float(own.position[0]), float(own.position[1]), own.speed * math.cos(own.heading),
+                          own.speed * math.sin(own.heading), p["R0"], p["give_way_horizon"], isig)
         coop = code == T_COOPERATIVE
         c = near[coop]
         pos[c] = ipos[coop]
         vel[c] = ivel[coop]
-        sig[c] = p["intent_sigma"] + p["intent_sigma_growth"] * age[coop]
+        sig[c] = isig[coop]
         gw = code == T_GIVE_WAY
         if gw.any():
             g = near[gw]
@@ -179,7 +192,7 @@ class DGCCoop(DGC):
             cov = np.array(cov, dtype=float, copy=True)
             coop = np.array([treatment.get(i) == COOPERATIVE for i in ids], dtype=bool)
             if coop.any():
-                cov[coop] = np.eye(2) * self.params["intent_sigma"] ** 2
+                cov[coop] = np.eye(2) * (sig[coop] ** 2)[:, None, None]  # sigma(a), isotropic
             cov = cov[keep]
         seen = dataclasses.replace(world, intruder_positions=pos[keep], intruder_velocities=vel[keep],
                                    intruder_sigma=sig[keep], intruder_cov=cov,

@@ -283,3 +283,44 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
             if math.hypot(rx + wx * t, ry + wy * t) > R0:
                 code[r] = T_GIVE_WAY
     return code
+
+
+@numba.njit(cache=True)
+def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, own_x, own_y, own_vx, own_vy, R0, horizon,
+                      out_sigma):
+    """The uncertainty of an aged intent, and the give-way test with its margin, compiled (after `treat_kernel`).
+
+    A sender may have changed its heading since the stamp of the message held of it, by up to
+    ``turn`` (rad) unannounced: flying at its speed V it is then off the prediction by at most
+    delta(a) = V a turn (a, s, the message's age), plus ``growth`` * 3 a for any other drift
+    (m/s). Writes, for every cooperative or give-way row, sigma(a) = ``sigma0`` + delta(a) / 3 into
+    ``out_sigma`` (so that 3 sigma(a) = 3 sigma0 + delta(a) in eqs. (3) and (6)); and turns a
+    give-way row (``T_GIVE_WAY``) back into a cooperative one (``T_COOPERATIVE``: taken into the
+    bands) when its intent comes within R0 + delta(a) of the own ship's current track over
+    ``horizon`` s. ``pos``, ``vel`` (k, 2) are the intent-predicted states (`treat_kernel`'s
+    outputs); ``code`` (k,) is changed in place. With ``turn`` = ``growth`` = 0 nothing changes.
+
+    Examples
+    --------
+    >>> code = np.array([T_GIVE_WAY]); sig = np.zeros(1)
+    >>> age_margin_kernel(code, np.array([[200.0, 60.0]]), np.array([[-14.0, 0.0]]), np.array([2.0]), 3.0, 0.0,
+    ...                   0.5, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
+    >>> int(code[0]) == T_COOPERATIVE, round(float(sig[0]), 3)  # 60 m < R0 + 14 * 2 * 0.5 = 64 m
+    (True, 7.667)
+    """
+    for r in range(code.shape[0]):
+        if code[r] != T_COOPERATIVE and code[r] != T_GIVE_WAY:
+            continue
+        a = max(age[r], 0.0)
+        delta = a * (math.hypot(vel[r, 0], vel[r, 1]) * turn + 3.0 * growth)
+        out_sigma[r] = sigma0 + delta / 3.0
+        if code[r] == T_GIVE_WAY and delta > 0.0:
+            rx = pos[r, 0] - own_x
+            ry = pos[r, 1] - own_y
+            wx = vel[r, 0] - own_vx
+            wy = vel[r, 1] - own_vy
+            w2 = wx * wx + wy * wy
+            t = -(rx * wx + ry * wy) / w2 if w2 > 0.0 else 0.0
+            t = min(max(t, 0.0), horizon)
+            if not (math.hypot(rx + wx * t, ry + wy * t) > R0 + delta):
+                code[r] = T_COOPERATIVE
