@@ -159,9 +159,10 @@ def test_reciprocal_rule_never_mirrors_in_flight():
     from uavdaa.sim.engine import Simulation
 
     sc = _coop_head_on("dgc-coop", **{"intent.loss": 0.2, "intent.latency_s": 1.0})
-    # the stand-on ownship checks the give-way intruder over a long horizon, so both resolve
-    stand_on = DGCCoop.from_parameters(sc.parameters, give_way_horizon=1000.0)
-    sim = Simulation(sc, seed=3, laws={0: stand_on, 1: "dgc-coop"})
+    # the stand-on ownship checks the give-way intruder over a long horizon, so both resolve; both
+    # trust intents up to 3 s old (by default an intent 1 s old is stale: no reciprocity to test)
+    stand_on = DGCCoop.from_parameters(sc.parameters, give_way_horizon=1000.0, stale_after=3.0)
+    sim = Simulation(sc, seed=3, laws={0: stand_on, 1: DGCCoop.from_parameters(sc.parameters, stale_after=3.0)})
     both = 0
     while not sim.done:
         worlds = sim.perceive()
@@ -228,7 +229,7 @@ def test_an_unannounced_turn_keeps_the_sender_within_delta_of_its_intent(speed, 
 
 
 def test_an_aged_intent_widens_the_band_and_the_give_way_clearance():
-    law = DGCCoop()
+    law = DGCCoop(unannounced_turn=0.5, stale_after=3.0)
     goal = [[-1000.0, 0.0]]
     # cooperative head-on intruder: sigma grows with the message's age, V a turn / 3
     for age in (0.0, 2.0):
@@ -245,4 +246,18 @@ def test_an_aged_intent_widens_the_band_and_the_give_way_clearance():
     # with unannounced_turn = 0 an intent counts as exact at any age, as before
     own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[178.0, 60.0]], goal=[[-1000.0, 60.0]], age=2.0),
                           measured=(150.0, 60.0))
-    assert DGCCoop(unannounced_turn=0.0).treat(own, world)[0] == {"other": GIVE_WAY}
+    assert DGCCoop(unannounced_turn=0.0, stale_after=3.0).treat(own, world)[0] == {"other": GIVE_WAY}
+
+
+def test_intent_older_than_stale_after_flies_the_non_cooperative_dgc():
+    """With 1 s latency every intent held is at least 1 s old, past the default stale_after (0.95 s):
+    dgc-coop falls back to the paper's non-cooperative DGC at every decision, so the pair flies as
+    two DGC vehicles do, step for step (the reference: DGC itself, same seed, same sensor draws)."""
+    from uavdaa.guidance.dgc_coop import NO_INTENT
+
+    sc = _coop_head_on("dgc-coop", **{"intent.latency_s": 1.0})
+    coop = simulate(sc, seed=2, laws={1: "dgc-coop"})
+    plain = simulate(sc, seed=2, method="dgc", laws={1: "dgc"})
+    np.testing.assert_array_equal(coop.positions, plain.positions)
+    assert {v for r in coop.records for v in r.treatment.values()} <= {STALE, NO_INTENT}
+    assert coop.metrics()["fleet_min_separation_vehicles_m"] >= 0.98 * sc.parameters.R0

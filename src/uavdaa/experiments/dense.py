@@ -212,11 +212,14 @@ def dense_benchmark(out, *, rings=None, densities=None, laws=None, seed: int = 0
                         "quick": quick, "utm_options": utm_options, "ring_time_limit": ring_time_limit,
                         "resume": resume}, "notes": notes}
     summary = None
+    kept = 0
     for spec_, law, ov, label, tl in dense_runs(rings, densities, laws=tuple(ok), utm_options=utm_options,
                                                   ring_time_limit=ring_time_limit):
         key = run_key(spec_, label, seed, tl)
         if key in done:
             log(f"dense: {spec_} {label}: kept from {out / 'dense.json'}")
+            kept += 1
+            head["command"]["kept"] = kept
             continue
         t1 = time.perf_counter()
         row = fly_dense(spec_, law, seed=seed, overrides=ov, label=label, time_limit=tl)
@@ -249,8 +252,9 @@ def dense_markdown(summary: dict) -> str:
     lines += ["", f"Seed {c['seed']}; utm options '{c['utm_options']}'; ring time limit "
                   f"{c['ring_time_limit'] or 'as the scenario'}; wall time {summary['wall_time_s']:.0f} s."]
     lines += [f"Note: {n}" for n in summary["notes"]]
-    if c.get("resume"):
-        lines.append("Resumed: rows already in the folder were kept, not flown again (wall time: this invocation's).")
+    if c.get("kept"):
+        lines.append(f"Resumed: {c['kept']} rows already in the folder were kept, not flown again (wall time: this "
+                     "invocation's); the table holds every row of the folder.")
     return "\n".join(lines) + "\n"
 
 

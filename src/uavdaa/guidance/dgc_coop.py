@@ -109,16 +109,16 @@ class DGCCoop(DGC):
     --------
     >>> law = DGCCoop(R0=50.0)
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn
-    ('dgc-coop', 3.0, 6.0, 0.5)
+    ('dgc-coop', 3.0, 6.0, 0.0)
     """
 
     name = "dgc-coop"
     shares_intent: ClassVar[bool] = True  # `uavdaa run --fleet dgc-coop` makes its vehicles cooperative
     intent_sigma: float = 3.0
     conformance_bound: float = 100.0
-    unannounced_turn: float = 0.5
+    unannounced_turn: float = 0.0
     intent_sigma_growth: float = 0.0
-    stale_after: float = 3.0
+    stale_after: float = 0.95
     give_way_horizon: float = 6.0
 
     def validate(self):
