@@ -32,6 +32,9 @@ def add_arguments(p):
                    help="dense: leave out the dgc-coop runs under degraded intent (20%% loss, 1 s latency)")
     g.add_argument("--ring-time-limit", type=float, metavar="S",
                    help="dense: cap the ring flights at S seconds (partial runs, for compute per step)")
+    g.add_argument("--resume", action="store_true",
+                   help="dense: keep the rows already in OUT/dense.json and fly only the missing runs; "
+                        "invocations resuming into the same folder merge their rows")
     from uavdaa.cli.progress import add_quiet
 
     add_quiet(p)
@@ -112,7 +115,7 @@ def _dense(args):
                 law_class(law)
         s = dense_benchmark(args.out, rings=rings, densities=densities, laws=laws, seed=args.seed, quick=args.quick,
                             utm_options=args.utm_options, ring_time_limit=args.ring_time_limit,
-                            degraded=not args.no_degraded, engine=args.engine,
+                            degraded=not args.no_degraded, engine=args.engine, resume=args.resume,
                             log=None if args.quiet else (lambda m: print(m, file=sys.stderr)))
     from uavdaa.experiments.dense import dense_markdown
 

@@ -15,11 +15,11 @@ import numba
 import numpy as np
 
 from uavdaa.guidance._kernel import RESOLVING
-from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, treat_kernel
+from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, age_margin_kernel, treat_kernel
 
 # layout of the cooperative parameter vector prm
-(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED) = range(9)
-C_SIZE = 9
+(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN) = range(10)
+C_SIZE = 10
 
 
 @numba.njit(cache=True)
@@ -29,7 +29,9 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
 
     ``others`` (N,) are the intruders' table rows, ``pos``/``vel``/``sig`` (N, 2)/(N, 2)/(N,) what
     the sensors give (m, m/s, m), changed in place: a cooperative intruder gets its intent's
-    position and velocity and the sigma ``intent_sigma + intent_sigma_growth * age``; a give-way
+    position and velocity and the sigma of its intent's age (`uavdaa.guidance.intent.age_margin_kernel`:
+    ``intent_sigma + (intent_sigma_growth + V unannounced_turn / 3) * age``), a give-way intruder within
+    R0 + V age unannounced_turn of the own track being taken back into the bands; a give-way
     intruder its intent's position and velocity. Only the intruders measured within the
     recognition range plus the conformance bound are treated. Returns ``(code, keep)``: (N,) the
     treatment codes of `treat_kernel` (-1: too far to be treated) and (N,) bool, the rows handed to
@@ -57,6 +59,10 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     c = treat_kernel(others[near], pos[near], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
                      prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age)
+    # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `intent_sigma_growth`)
+    isig = np.empty(m)
+    age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], own_x, own_y, own_vx, own_vy,
+                      prm[C_R0], prm[C_HORIZON], isig)
     for r in range(m):
         q = near[r]
         code[q] = c[r]
@@ -66,7 +72,7 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
             vel[q, 0] = ivel[r, 0]
             vel[q, 1] = ivel[r, 1]
             if c[r] == T_COOPERATIVE:
-                sig[q] = prm[C_SIGMA] + prm[C_GROWTH] * age[r]
+                sig[q] = isig[r]
             else:
                 keep[q] = False
     return code, keep
