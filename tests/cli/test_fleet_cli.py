@@ -16,18 +16,18 @@ def test_run_fleet_cooperative_with_degraded_intent():
             "parameters.intent.loss=0.2", "--set", "parameters.intent.latency_s=1.0", "--json")
     assert p.returncode == 0, p.stderr
     m = json.loads(p.stdout)
-    assert m["method"] == "dgc-coop" and m["engine"] == "step"  # cooperative: the step loop
+    assert m["method"] == "dgc-coop" and m["engine"] == "fleet"  # the fleet stepper flies cooperative vehicles
     assert m["fleet_arrived"] and m["fleet_min_separation_vehicles_m"] >= 0.98 * 50.0
 
 
 def test_fleet_errors_are_one_line_exit_2():
-    for args in (["--fleet", "nosuch"], ["--fleet", "dgc-coop", "--engine", "fleet"],
-                 ["--set", "parameters.intent.loss=2"]):
+    refused = ["--fleet", "dgc-coop", "--law-param", "dgc-coop.hold_time=5", "--engine", "fleet"]
+    for args in (["--fleet", "nosuch"], refused, ["--set", "parameters.intent.loss=2"]):
         p = run("run", "head-on", *args)
         assert p.returncode == 2, (args, p.stderr)
         assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
-    p = run("run", "head-on", "--fleet", "dgc-coop", "--engine", "fleet")
-    assert "cooperative" in p.stderr
+    p = run("run", "head-on", *refused)
+    assert "hold_time" in p.stderr  # what the fleet stepper cannot fly, by name
 
 
 def test_reproduce_dense_writes_its_table(tmp_path):

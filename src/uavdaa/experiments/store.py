@@ -55,6 +55,7 @@ METRIC_COLUMNS = [
     ("flight_time_s", "float64"), ("arrived", "bool"), ("fleet_arrived", "bool"), ("path_length_m", "float64"),
     ("detour_ratio", "float64"), ("time_separation_lost_s", "float64"), ("loss_of_separation", "bool"),
     ("nmac", "bool"), ("initial_separation_lost", "bool"), ("side_switches", "int64"),
+    ("resolution_episodes", "int64"),
     ("compute_time_s", "float64"), ("fleet_compute_time_s", "float64"), ("decisions", "int64"),
     ("fleet_decisions", "int64"), ("steps", "int64"), ("vehicles", "int64"), ("R0_m", "float64"),
 ]

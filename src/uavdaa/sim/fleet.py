@@ -48,6 +48,7 @@ import numpy as np
 from uavdaa.dynamics import fleet_refusal
 from uavdaa.guidance.dgc import (
     CFG_DT,
+    CFG_HYST,
     CFG_K,
     CFG_R0,
     CFG_RC,
@@ -58,7 +59,6 @@ from uavdaa.guidance.dgc import (
     dgc_decide,
     packed_recognised,
 )
-from uavdaa.guidance._kernel import CFG_HYST
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
 from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
 from uavdaa.guidance.pso import pso_follow_rate
