@@ -15,7 +15,11 @@ these same encounters among 1.5, 3, 5 and 8 s, so not a held-out figure); 'unicy
 Milspec model; the unicycles drift with the steady part). Seed 0 for every run.
 
 '+kin' rows fly DGC with ``kinematic_bands`` ('+kin+lead5' with the lead too): the bands of the
-turn at r_max then the straight, no parameter to tune. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+turn at r_max then the straight, no parameter to tune. '+kin+roll' adds the roll-in
+(``turn_accel_limit`` = g p / V from the roll-rate limit p = 10 deg/s: the turn rate ramps to r_max
+over 3.3 s first; `roll_in_rate`), '+kin+roll+lead5' the lead too; '+kin+rollid' the roll-in
+identified from the aircraft's own step response (`uavdaa.dynamics.jsbsim.roll_in_time`: 5.3 s for
+the c172x, 4.6 s for the J3Cub), '+kin+rollid+lead5' with the lead. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -40,6 +44,7 @@ from uavdaa.sim.engine import simulate
 
 PAPER_SPEED = 14.0
 AIRCRAFT = {"c172x": 42.0, "J3Cub": 28.0}
+ROLL_RATE_DEG = 10.0  # the inner loop's roll-rate limit (`uavdaa.scenario.flight.Dynamics`'s default), deg/s
 LEAD = 5.0  # DGC lead_time (s) of the '+lead' rows: tried 1.5, 3, 5 and 8 s on these encounters, 5 kept
 WINDS = {"calm": None, "wind": {"speed": 10.0, "direction_deg": 300.0, "turbulence": "moderate"}}
 
@@ -94,15 +99,53 @@ def configs():
         yield aircraft, V, f"{aircraft}+kin", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
         yield aircraft, V, f"{aircraft}+kin+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
                                                           "law_knows_limit": True}
+        # the kinematic bands with the roll-in (turn_accel_limit, `roll_in_rate`), alone and with the lead
+        yield aircraft, V, f"{aircraft}+kin+roll", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
+        yield aircraft, V, f"{aircraft}+kin+roll+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
+                                                               "law_knows_limit": True}
+        # the roll-in identified from the aircraft's own step response (`uavdaa.dynamics.jsbsim.roll_in_time`)
+        yield aircraft, V, f"{aircraft}+kin+rollid", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
+        yield aircraft, V, f"{aircraft}+kin+rollid+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
+                                                                 "law_knows_limit": True}
 
 
-def overrides(model):
-    """DGC's parameters of a row's model (None: as built)."""
+def roll_in_rate(V, roll_rate_deg=ROLL_RATE_DEG):
+    """The roll-in of the '+roll' rows, DGC's turn_accel_limit (rad/s^2): g p / V, the least rate of
+    growth of the coordinated turn rate g tan(bank) / V when the bank grows at the roll-rate limit p
+    (d/dt g tan(bank) / V = g p / (V cos^2 bank) >= g p / V), so the ramp to r_max = g tan(30 deg) / V
+    takes tan(30 deg) / p = 3.3 s against the 3.0 s of the bank's own ramp at p."""
+    return G * math.radians(roll_rate_deg) / V
+
+
+_IDENTIFIED = {}
+
+
+def identified_roll_in(aircraft, V):
+    """The '+rollid' rows' turn_accel_limit (rad/s^2): r_max / T, T the roll-in of the aircraft's own
+    step response at V in calm air (`uavdaa.dynamics.jsbsim.roll_in_time`), measured once per run."""
+    if (aircraft, V) not in _IDENTIFIED:
+        from uavdaa.dynamics.jsbsim import roll_in_time
+        from uavdaa.scenario.flight import Dynamics
+
+        dyn = Dynamics(aircraft=aircraft)
+        T, lead = roll_in_time(dyn, V)
+        print(f"{aircraft}: identified roll-in {T:.3f} s (ramp ahead by at most {math.degrees(lead):.2f} deg)",
+              file=sys.stderr, flush=True)
+        _IDENTIFIED[(aircraft, V)] = dyn.turn_rate_limit(V) / T
+    return _IDENTIFIED[(aircraft, V)]
+
+
+def overrides(model, V, aircraft=None):
+    """DGC's parameters of a row's model at airspeed ``V`` (None: as built)."""
     o = {}
     if "+lead" in model:
         o["lead_time"] = LEAD
     if "+kin" in model:
         o["kinematic_bands"] = True
+    if "+rollid" in model:
+        o["turn_accel_limit"] = identified_roll_in(aircraft, V)
+    elif "+roll" in model:
+        o["turn_accel_limit"] = roll_in_rate(V)
     return o or None
 
 
@@ -129,7 +172,7 @@ def run(quick=False, start=None, count=None, models=None, sigma=None, progress=N
                 if model.startswith("unicycle-limited"):
                     d["parameters"]["turn_rate_limit"] = G * math.tan(math.radians(30.0)) / V
                 t0 = time.perf_counter()
-                res = simulate(d, seed=0, law_overrides=overrides(model))
+                res = simulate(d, seed=0, law_overrides=overrides(model, V, aircraft))
                 m = res.metrics()
                 resolving = [r for r in res.records if r.status == "resolving"]
                 rows.append({

@@ -82,6 +82,22 @@ def test_roll_in_takes_the_roll_rate_limit():
     assert math.radians(7.0) < half < math.radians(16.0)
 
 
+@pytest.mark.parametrize("aircraft,V", AIRCRAFT)
+def test_identified_roll_in_is_no_faster_than_the_roll_rate_allows(aircraft, V):
+    """`roll_in_time` against the ideal roll (closed form): bank growing at the roll-rate limit p to
+    the limit b, turn rate g tan(p t) / V, turned -g ln cos(p t) / (V p), lags the turn at r_max by
+    b / p - turned(b / p) / r_max once rolled in; no aircraft rolls faster, so the ramp's lag T / 2 is
+    at least that, and the ramp leads the aircraft's heading by little."""
+    from uavdaa.dynamics.jsbsim import roll_in_time
+    d = Dynamics(aircraft=aircraft)
+    b, p = math.radians(d.bank_limit_deg), math.radians(d.roll_rate_limit_deg)
+    r_max = G * math.tan(b) / V
+    ideal_lag = b / p - (-G * math.log(math.cos(b)) / (V * p)) / r_max
+    T, lead = roll_in_time(d, V)
+    assert 2.0 * ideal_lag <= T < 10.0
+    assert 0.0 <= lead < math.radians(3.0)
+
+
 def test_steady_wind_drifts_the_aircraft_downwind():
     """Heading north in a 10 m/s wind from the west (270 deg): the ground velocity is (10, V) m/s."""
     wind = Wind(speed=10.0, direction_deg=270.0)

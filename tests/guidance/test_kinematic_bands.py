@@ -16,26 +16,40 @@ DT = 0.02  # s, the oracle's sampling of the path
 TOL = 0.5  # m: headings whose least separation is this close to the radius are not judged
 
 
-def own_path(phi, V, r_max, delta, horizon):
-    """Own positions (relative to the start) and times: turn by delta at r_max, then straight.
+def swept(t, r_max, accel):
+    """Heading turned (rad) after t s: the rate ramps from 0 at ``accel`` (rad/s^2; None: at once) to r_max, then holds."""
+    if accel is None:
+        return r_max * t
+    T = r_max / accel
+    return np.where(t <= T, 0.5 * accel * t * t, 0.5 * r_max * T + r_max * (t - T))
+
+
+def own_path(phi, V, r_max, delta, horizon, accel=None):
+    """Own positions (relative to the start) and times: turn by delta at r_max (its rate ramped at
+    ``accel`` first), then straight.
 
     Integrated step by step with the heading at the middle of each step (independent of the closed
-    form of the kernel)."""
-    t1 = abs(delta) / r_max
+    form and the quadrature of the kernel)."""
+    T = 0.0 if accel is None else r_max / accel
+    t1 = abs(delta) / r_max + 0.5 * T  # an upper bound of the turn's time
     n = int(math.ceil((t1 + horizon) / DT))
     t = np.arange(n + 1) * DT
     mid = t[:-1] + 0.5 * DT
-    head = phi + np.sign(delta) * r_max * np.minimum(mid, t1)
-    # the heading at each step's middle, held after t1 (the step that holds t1 errs by under V r_max DT^2, 1 cm)
+    head = phi + np.sign(delta) * np.minimum(swept(mid, r_max, accel), abs(delta))
+    # the heading at each step's middle, held once turned (the step that holds it errs by under V r_max DT^2, 1 cm)
     pos = np.zeros((n + 1, 2))
     pos[1:, 0] = np.cumsum(V * DT * np.cos(head))
     pos[1:, 1] = np.cumsum(V * DT * np.sin(head))
     return t, pos
 
 
-def kernel_arcs(is_poly, r, v, Rb, p, xs, ys, V, phi, r_max):
+def kernel_arcs(is_poly, r, v, Rb, p, xs, ys, V, phi, r_max, accel=None):
     out_s, out_l = np.empty(4), np.empty(4)
-    k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l)
+    if accel is None:
+        k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l)
+    else:
+        k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l,
+                           accel)
     return [(out_s[q], out_s[q] + out_l[q]) for q in range(k)]
 
 
@@ -43,9 +57,11 @@ def blocked(arcs, th):
     return any(arc_contains((a, b), th) for a, b in arcs)
 
 
+@pytest.mark.parametrize("roll_in", [False, True])
 @settings(max_examples=60)
 @given(st.integers(0, 2**32 - 1))
-def test_intruder_kinematic_band_matches_the_sampled_path(seed):
+def test_intruder_kinematic_band_matches_the_sampled_path(roll_in, seed):
+    """With ``roll_in`` the turn's rate ramps first (turn_accel_limit: r_max reached in 0.5 to 6 s)."""
     rng = np.random.default_rng(seed)
     Rb = rng.uniform(30, 160)
     R = rng.uniform(Rb + 10, 12 * Rb)
@@ -57,11 +73,12 @@ def test_intruder_kinematic_band_matches_the_sampled_path(seed):
     v = np.array([sv * math.cos(a), sv * math.sin(a)])
     r_max = rng.uniform(0.05, 0.5)
     phi = rng.uniform(-math.pi, math.pi)
-    arcs = kernel_arcs(False, r, v, Rb, (0.0, 0.0), np.empty(0), np.empty(0), V, phi, r_max)
+    accel = r_max / rng.uniform(0.5, 6.0) if roll_in else None
+    arcs = kernel_arcs(False, r, v, Rb, (0.0, 0.0), np.empty(0), np.empty(0), V, phi, r_max, accel)
     horizon = 400.0
     judged = 0
     for delta in np.concatenate([rng.uniform(-math.pi, math.pi, 20), [0.0]]):
-        t, pos = own_path(phi, V, r_max, delta, horizon)
+        t, pos = own_path(phi, V, r_max, delta, horizon, accel)
         d = np.hypot(r[0] + v[0] * t - pos[:, 0], r[1] + v[1] * t - pos[:, 1])
         k = int(np.argmin(d))
         if abs(d[k] - Rb) < TOL or k == len(d) - 1:
@@ -71,9 +88,10 @@ def test_intruder_kinematic_band_matches_the_sampled_path(seed):
     assert judged >= 10
 
 
+@pytest.mark.parametrize("roll_in", [False, True])
 @settings(max_examples=40)
 @given(st.integers(0, 2**32 - 1))
-def test_zone_kinematic_band_matches_the_sampled_path(seed):
+def test_zone_kinematic_band_matches_the_sampled_path(roll_in, seed):
     rng = np.random.default_rng(seed)
     R0 = rng.uniform(20, 120)
     size = rng.uniform(30, 250)
@@ -89,10 +107,11 @@ def test_zone_kinematic_band_matches_the_sampled_path(seed):
     r_max = rng.uniform(0.05, 0.5)
     phi = rng.uniform(-math.pi, math.pi)
     xs, ys = np.ascontiguousarray(verts[:, 0]), np.ascontiguousarray(verts[:, 1])
-    arcs = kernel_arcs(True, (0.0, 0.0), (0.0, 0.0), R0, p, xs, ys, V, phi, r_max)
+    accel = r_max / rng.uniform(0.5, 6.0) if roll_in else None
+    arcs = kernel_arcs(True, (0.0, 0.0), (0.0, 0.0), R0, p, xs, ys, V, phi, r_max, accel)
     judged = 0
     for delta in np.concatenate([rng.uniform(-math.pi, math.pi, 16), [0.0]]):
-        t, pos = own_path(phi, V, r_max, delta, 0.0)  # the turn, then the straight as a ray
+        t, pos = own_path(phi, V, r_max, delta, 0.0, accel)  # the turn, then the straight as a ray
         pts_ = shapely.points(p[0] + pos[:, 0], p[1] + pos[:, 1])
         d_turn = shapely.distance(pts_, poly).min()
         end = p + pos[-1]
@@ -119,22 +138,44 @@ def test_zero_turn_is_the_instantaneous_band():
     assert kin[0][1] == pytest.approx(inst[0][1], abs=1e-3)
 
 
+@pytest.mark.parametrize("V, phi, r_max, roll_time", [(42.0, 0.3, 0.135, 3.3), (14.0, -2.9, -0.4, 0.5),
+                                                     (28.0, 1.0, 0.2, 12.0)])
+def test_roll_in_displacement_is_the_integral_of_the_ramped_heading(V, phi, r_max, roll_time):
+    """The kernel's Gauss-Legendre ramp against a fine midpoint sum of V (cos, sin) of the heading."""
+    from uavdaa.guidance._kernel import _ramped_offset
+    a = abs(r_max) / roll_time
+    for t in (0.3 * roll_time, roll_time, 1.7 * roll_time + 4.0):
+        n = 400_000
+        h = t / n
+        head = phi + np.sign(r_max) * swept((np.arange(n) + 0.5) * h, abs(r_max), a)
+        dx, dy = _ramped_offset(V, phi, r_max, a, t)
+        assert dx == pytest.approx(V * h * np.cos(head).sum(), abs=1e-6)
+        assert dy == pytest.approx(V * h * np.sin(head).sum(), abs=1e-6)
+
+
 def test_the_option_is_checked():
     from uavdaa import DGC
+    with pytest.raises(ValueError, match="turn_accel_limit: the roll-in is part of the kinematic bands"):
+        DGC(turn_accel_limit=0.04)
+    with pytest.raises(ValueError, match="turn_accel_limit: must be a positive number"):
+        DGC(turn_accel_limit=-1.0, kinematic_bands=True)
     with pytest.raises(ValueError, match="kinematic_bands: must be true or false"):
         DGC(kinematic_bands=1)
     with pytest.raises(ValueError, match="kinematic_bands: the kinematic bands are 2-D"):
         DGC(kinematic_bands=True, h0=30.0)
 
 
-def test_dgc_aims_at_a_heading_its_limit_reaches():
-    """A resolving decision's target is outside the kinematic band: the turn at r_max to it and the
-    straight after it keep the band radius from the intruder (the sampled path of the oracle)."""
+@pytest.mark.parametrize("roll_time", [None, 3.3])
+def test_dgc_aims_at_a_heading_its_limit_reaches(roll_time):
+    """A resolving decision's target is outside the kinematic band: the turn at r_max to it (with
+    ``roll_time`` its rate ramped to r_max over that many seconds first, DGC's turn_accel_limit) and
+    the straight after it keep the band radius from the intruder (the sampled path of the oracle)."""
     from uavdaa import DGC
     from uavdaa.guidance.base import OwnState, Perception
     r_max, V = 0.135, 42.0
+    accel = None if roll_time is None else r_max / roll_time
     law = DGC(R0=150.0, recognition_range_intruder=900.0, turn_rate_limit=r_max, kinematic_bands=True,
-              edge_margin=0.03)
+              edge_margin=0.03, turn_accel_limit=accel)
     inst = DGC(R0=150.0, recognition_range_intruder=900.0, turn_rate_limit=r_max)
     rng = np.random.default_rng(7)
     checked = inst_short = 0
@@ -152,12 +193,12 @@ def test_dgc_aims_at_a_heading_its_limit_reaches():
             continue
         Rb = rec.protected_radius[0]
         delta = rec.psi_d
-        t, pos = own_path(0.0, V, r_max, delta, 300.0)
+        t, pos = own_path(0.0, V, r_max, delta, 300.0, accel)
         d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
         assert d.min() >= Rb - TOL, (rec, d.min(), Rb)
         checked += 1
         irec = inst.command(own, world).record  # the paper's bands: the edge of the band as it is now
-        t, pos = own_path(0.0, V, r_max, irec.psi_d, 300.0)
+        t, pos = own_path(0.0, V, r_max, irec.psi_d, 300.0, accel)
         d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
         inst_short += d.min() < Rb - TOL
     assert checked >= 6

@@ -213,3 +213,35 @@ class JSBSimAircraft:
         return {"altitude": f["position/h-agl-ft"] * FT, "airspeed": f["velocities/vt-fps"] * FT,
                 "bank": f["attitude/phi-rad"], "bank_command": self.bank_c, "sideslip": f["aero/beta-rad"],
                 "yaw": math.pi / 2 - f["attitude/psi-rad"], "yaw_rate": f["velocities/psidot-rad_sec"]}
+
+
+def roll_in_time(dynamics, speed, horizon=15.0, projection=None):
+    """The roll-in of an aircraft's inner loop as a ramp of the turn rate: (T s, lead rad). DGC's
+    turn_accel_limit is r_max / T (docs/dynamics.md, "The roll-in").
+
+    Flies the aircraft from trimmed level flight at ``speed`` (m/s, calm air) with the heading-rate
+    command r_max = g tan(bank limit) / V held for ``horizon`` s, and measures the course turned
+    psi(t) every 0.1 s. Its lag behind the turn at r_max begun at once is L(t) = t - psi(t) / r_max.
+    A turn whose rate ramps linearly from 0 to r_max over T s lags by t - t^2 / (2 T) (t <= T), then
+    by T / 2: T = 2 max L, the ramp whose lag once rolled in is the aircraft's largest. ``lead`` is
+    the most the ramp's heading runs ahead of the aircraft's at any sample (rad; early in the roll,
+    where the aircraft's response starts slower than a ramp).
+    """
+    proj = projection
+    if proj is None:
+        from uavdaa.scenario.importers.geodesy import LocalProjection
+
+        proj = LocalProjection(*DEFAULT_ORIGIN)
+    ac = JSBSimAircraft(dynamics, np.zeros(2), 0.0, float(speed), proj)
+    r_max = dynamics.turn_rate_limit(float(speed))
+    frames = int(round(dynamics.rate_hz * 0.1))
+    n = int(round(horizon / 0.1))
+    t = np.arange(1, n + 1) * (frames / dynamics.rate_hz)
+    course = np.empty(n)
+    for k in range(n):
+        ac.step(r_max, frames)
+        course[k] = ac.measured()[2]
+    psi = np.unwrap(course)
+    T = 2.0 * float(np.max(t - psi / r_max))
+    ramp = np.where(t <= T, 0.5 * r_max * t * t / T, r_max * (t - 0.5 * T))
+    return T, float(max(0.0, np.max(ramp - psi)))

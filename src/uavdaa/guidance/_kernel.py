@@ -421,6 +421,12 @@ KIN_STEP = math.radians(0.5)  # heading grid of the kinematic bands (rad); DAIDA
 KIN_TURN_STEP = math.radians(0.25)  # angle turned between the samples of the turn (rad)
 KIN_REFINE = 14  # bisection steps on each band edge: KIN_STEP / 2^14, about 5e-7 rad
 KIN_MAX_ARCS = 4  # more pieces are merged across their smallest gaps (blocking more, never less)
+# The roll-in (``a_kin`` > 0, DGC's turn_accel_limit): the turn rate ramps from 0 at a_kin (rad/s^2)
+# to r_max, then holds it. The ramp's displacement has no elementary closed form (a Fresnel
+# integral): composite 4-point Gauss-Legendre over panels of at most KIN_RAMP_PANEL rad of heading.
+KIN_RAMP_PANEL = 0.05  # rad of heading per panel: the error is below 1e-9 m at any speed of the tests
+_GL_X = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
+_GL_W = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
 
 
 @numba.njit(cache=True)
@@ -430,6 +436,64 @@ def _turn_offset(V, phi, r, t):
         return V * t * math.cos(phi), V * t * math.sin(phi)
     a = phi + r * t
     return V / r * (math.sin(a) - math.sin(phi)), V / r * (math.cos(phi) - math.cos(a))
+
+
+@numba.njit(cache=True)
+def _ramp_integral(V, phi, s, a, t0, t1):
+    """Displacement (m) over [t0, t1] (0 <= t0 <= t1 within the ramp) of the heading phi + s a t^2 / 2."""
+    if t1 <= t0:
+        return 0.0, 0.0
+    n = max(1, int(math.ceil(0.5 * a * (t1 * t1 - t0 * t0) / KIN_RAMP_PANEL)))
+    h = (t1 - t0) / n
+    dx = 0.0
+    dy = 0.0
+    for j in range(n):
+        c = t0 + (j + 0.5) * h
+        for q in range(4):
+            u = c + 0.5 * h * _GL_X[q]
+            th = phi + s * 0.5 * a * u * u
+            dx += _GL_W[q] * math.cos(th)
+            dy += _GL_W[q] * math.sin(th)
+    return 0.5 * h * V * dx, 0.5 * h * V * dy
+
+
+@numba.njit(cache=True)
+def _kin_time(D, r_max, a):
+    """Time (s) the turn that ramps its rate at ``a`` (rad/s^2; 0: at once) to ``r_max`` takes to turn by D >= 0 rad."""
+    if not (a > 0.0):
+        return D / r_max
+    T = r_max / a
+    if D <= 0.5 * r_max * T:
+        return math.sqrt(2.0 * D / a)
+    return D / r_max + 0.5 * T
+
+
+@numba.njit(cache=True)
+def _ramped_offset(V, phi, r, a, t):
+    """Displacement (m) after ``t`` s of the turn towards the sign of ``r`` (|r| = r_max) whose rate
+    ramps from 0 at ``a`` rad/s^2 to r_max (the roll-in), then holds it; `_turn_offset` for a = 0."""
+    if not (a > 0.0):
+        return _turn_offset(V, phi, r, t)
+    s = 1.0 if r > 0.0 else -1.0
+    w = abs(r)
+    T = w / a
+    if t <= T:
+        return _ramp_integral(V, phi, s, a, 0.0, t)
+    ex, ey = _ramp_integral(V, phi, s, a, 0.0, T)
+    fx, fy = _turn_offset(V, phi + s * 0.5 * w * T, r, t - T)
+    return ex + fx, ey + fy
+
+
+@numba.njit(cache=True)
+def _ramped_heading(phi, r, a, t):
+    """Heading (rad) after ``t`` s of the ramped turn of `_ramped_offset`."""
+    if not (a > 0.0):
+        return phi + r * t
+    s = 1.0 if r > 0.0 else -1.0
+    T = abs(r) / a
+    if t <= T:
+        return phi + s * 0.5 * a * t * t
+    return phi + s * 0.5 * abs(r) * T + r * (t - T)
 
 
 @numba.njit(cache=True)
@@ -448,37 +512,41 @@ def _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t):
 
 
 @numba.njit(cache=True)
-def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r):
-    """First time (s) at which the turn at the signed rate ``r`` through pi loses separation (inf: never)."""
+def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r, a=0.0):
+    """First time (s) at which the turn at the signed rate ``r`` through pi loses separation (inf: never);
+    with ``a`` > 0 the turn's rate ramps from 0 at ``a`` (rad/s^2) to |r| first (`_ramped_offset`)."""
     w = abs(r)
     n = int(math.ceil(math.pi / KIN_TURN_STEP))
     h = math.pi / n / w
+    t_prev = 0.0
     for k in range(1, n + 1):
-        t = k * h
-        dx, dy = _turn_offset(V, phi, r, t)
+        t = k * h if not (a > 0.0) else _kin_time(k * math.pi / n, w, a)
+        dx, dy = _ramped_offset(V, phi, r, a, t)
         if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t) < 0.0:
-            lo = t - h
+            lo = t - h if not (a > 0.0) else t_prev
             hi = t
             for _ in range(KIN_REFINE):
                 mid = 0.5 * (lo + hi)
-                dx, dy = _turn_offset(V, phi, r, mid)
+                dx, dy = _ramped_offset(V, phi, r, a, mid)
                 if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, mid) < 0.0:
                     hi = mid
                 else:
                     lo = mid
             return hi
+        t_prev = t
     return np.inf
 
 
 @numba.njit(cache=True)
-def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right):
+def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a=0.0):
     """Whether the heading phi + delta is blocked: the turn of ``delta`` (rad, > 0 left) at ``r_max``
-    loses separation (its first loss ``t_left``/``t_right``), or the straight after it does (an
-    intruder's closest approach; a zone's band of eqs. 7-8 from the turned position)."""
-    t1 = abs(delta) / r_max
+    (its rate ramped from 0 at ``a`` rad/s^2 first when ``a`` > 0) loses separation (its first loss
+    ``t_left``/``t_right``), or the straight after it does (an intruder's closest approach; a zone's
+    band of eqs. 7-8 from the turned position)."""
+    t1 = _kin_time(abs(delta), r_max, a)
     if t1 >= (t_left if delta > 0.0 else t_right):
         return True
-    dx, dy = _turn_offset(V, phi, math.copysign(r_max, delta), t1)
+    dx, dy = _ramped_offset(V, phi, math.copysign(r_max, delta), a, t1)
     th = phi + delta
     if is_poly:
         start, length, _, _, _, inside = polygon_band(px + dx, py + dy, xs, ys, Rb)
@@ -488,7 +556,7 @@ def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r
 
 
 @numba.njit(cache=True)
-def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, out_s, out_l):
+def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, out_s, out_l, a_kin=0.0):
     """Own headings blocked for a vehicle that turns at most at ``r_max`` (rad/s): the kinematic band.
 
     Heading phi + delta (delta in [-pi, pi], > 0 left) is blocked when the path that turns at r_max
@@ -500,24 +568,25 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
     instantaneous band's (`intruder_band`, `polygon_band`). Sampled every `KIN_STEP` with every edge
     bisected to `KIN_STEP` / 2^`KIN_REFINE`, the turn every `KIN_TURN_STEP`: a blocked piece
     narrower than the step may be missed. Writes up to `KIN_MAX_ARCS` arcs (start, length) and
-    returns the count.
+    returns the count. ``a_kin`` > 0 (rad/s^2): the roll-in, the turn's rate ramps from 0 at a_kin to
+    r_max before it holds r_max (`_ramped_offset`); 0 the turn at r_max at once.
     """
     if not (V > 0.0) or not (r_max > 0.0):
         return 0
-    t_left = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max)
-    t_right = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, -r_max)
+    t_left = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, a_kin)
+    t_right = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, -r_max, a_kin)
     m = int(round(TWO_PI / KIN_STEP))
     h = TWO_PI / m
     rs = np.empty(m + 2)
     re = np.empty(m + 2)
     nr = 0
-    prev = _kin_blocked(is_poly, -math.pi, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right)
+    prev = _kin_blocked(is_poly, -math.pi, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin)
     start = -math.pi
     for k in range(1, m + 1):
         d = -math.pi + k * h
         if k == m:
             d = math.pi
-        b = _kin_blocked(is_poly, d, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right)
+        b = _kin_blocked(is_poly, d, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin)
         if b == prev:
             continue
         lo = d - h
@@ -525,7 +594,7 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
         for _ in range(KIN_REFINE):
             mid = 0.5 * (lo + hi)
             if _kin_blocked(is_poly, mid, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left,
-                            t_right) == prev:
+                            t_right, a_kin) == prev:
                 lo = mid
             else:
                 hi = mid
@@ -569,18 +638,19 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
 
 
 @numba.njit(cache=True)
-def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end):
-    """Least distance (m) to the intruder over [0, t_end] along the turn of delta at r_max then the straight."""
-    t1 = min(abs(delta) / r_max, t_end)
+def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end, a=0.0):
+    """Least distance (m) to the intruder over [0, t_end] along the turn of delta at r_max (ramped at
+    ``a`` rad/s^2 first when ``a`` > 0) then the straight."""
+    t1 = min(_kin_time(abs(delta), r_max, a), t_end)
     r = math.copysign(r_max, delta)
     n = int(math.ceil(abs(delta) / KIN_TURN_STEP))
     best = math.hypot(rx, ry)
     for k in range(1, n + 1):
-        t = t1 * k / n
-        dx, dy = _turn_offset(V, phi, r, t)
+        t = t1 * k / n if not (a > 0.0) else min(_kin_time(abs(delta) * k / n, r_max, a), t1)
+        dx, dy = _ramped_offset(V, phi, r, a, t)
         best = min(best, math.hypot(rx + vix * t - dx, ry + viy * t - dy))
     if t_end > t1:
-        dx, dy = _turn_offset(V, phi, r, t1)
+        dx, dy = _ramped_offset(V, phi, r, a, t1)
         th = phi + delta
         best = min(best, _closest_within(rx + vix * t1 - dx, ry + viy * t1 - dy, vix - V * math.cos(th),
                                          viy - V * math.sin(th), t_end - t1))
@@ -589,14 +659,15 @@ def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end):
 
 @numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0):
+                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0, a_kin=0.0):
     """Bands of the recognised intruders with band radius `yielded_radius` (Rp for ``give`` 0).
 
     Writes from index 0 of b_s/b_l/b_o and the intruders' entries of the per-object arrays; returns
     the number of bands. ``o_ta``/``o_tb`` are each intruder's window of vertical conflict (s): 0 and
     inf in 2-D (the paper's band); an empty window (ta > tb) blocks nothing (`intruder_band_window`).
     ``r_kin`` > 0 (rad/s): the 2-D bands are the kinematic bands of that turn-rate limit
-    (`kinematic_band`; an intruder within its band radius keeps the instantaneous band).
+    (`kinematic_band`; an intruder within its band radius keeps the instantaneous band), with the
+    roll-in ``a_kin`` (rad/s^2; 0 none).
     """
     ux = math.cos(theta_way) * V
     uy = math.sin(theta_way) * V
@@ -624,7 +695,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
                 o_inside[i] = False
         elif r_kin > 0.0 and R > Rb:
             no_xy = np.empty(0)  # no polygon: the kinematic band of an intruder
-            k = kinematic_band(False, rx, ry, vix, viy, Rb, px, py, no_xy, no_xy, V, phi, r_kin, tmp_s, tmp_l)
+            k = kinematic_band(False, rx, ry, vix, viy, Rb, px, py, no_xy, no_xy, V, phi, r_kin, tmp_s, tmp_l, a_kin)
         else:
             k = intruder_band(rx, ry, vix, viy, V, Rb, tmp_s, tmp_l)
         for q in range(k):
@@ -642,7 +713,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
                 dmin = _closest_between(rx, ry, vix - ux, viy - uy, ta, t_way) if ta <= t_way else np.inf
             elif r_kin > 0.0 and R > Rb:  # along the turn to the waypoint bearing and the straight after it
                 dmin = _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_kin, wrap_scalar(theta_way - phi),
-                                           max(0.0, R_way - capture_radius) / V)
+                                           max(0.0, R_way - capture_radius) / V, a_kin)
             else:
                 dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
             if dmin > Rb:
@@ -658,7 +729,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                   int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
-                  rec_time=0.0, r_kin=0.0):
+                  rec_time=0.0, r_kin=0.0, a_kin=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -671,7 +742,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     when positive, also recognises an intruder beyond ``int_rc`` whose closest horizontal approach
     is at most that far ahead (recognition by time, as DAIDALUS's look-ahead). ``r_kin`` > 0 (rad/s):
     the 2-D bands of the intruders and the zones are the kinematic bands of that turn-rate limit
-    (`kinematic_band`); 0 the instantaneous bands of the paper.
+    (`kinematic_band`), with the roll-in ``a_kin`` (rad/s^2; 0 none); 0 the instantaneous bands of the paper.
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
@@ -742,7 +813,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_Rlo[i] = R
         o_Rhi[i] = R
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, 0.0,
-                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin)
+                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin, a_kin)
     nb_int = nb
     for j in range(J):
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
@@ -764,7 +835,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         if not inside and R_way + capture_radius < dist - R0:
             continue
         if r_kin > 0.0 and not (inside or dist <= R0):
-            k = kinematic_band(True, 0.0, 0.0, 0.0, 0.0, R0, px, py, xs, ys, V, phi, r_kin, tmp_s, tmp_l)
+            k = kinematic_band(True, 0.0, 0.0, 0.0, 0.0, R0, px, py, xs, ys, V, phi, r_kin, tmp_s, tmp_l, a_kin)
             for q in range(k):
                 b_s[nb] = tmp_s[q]
                 b_l[nb] = tmp_l[q]
@@ -837,8 +908,10 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD) = range(15)
-CFG_SIZE = 15
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL) = range(16)
+CFG_SIZE = 16
+# CFG_ACCEL: DGC's turn_accel_limit (rad/s^2; 0 none), read with CFG_KINEMATIC: the kinematic path's
+# turn rate ramps from 0 at this rate to CFG_RMAX (the roll-in) before it holds CFG_RMAX.
 # CFG_LEAD: DGC's lead_time (s), 2-D only: each intruder is placed at p_i + (v_i - v_own) lead_time.
 # CFG_KINEMATIC: 1 the bands are the kinematic bands of the turn-rate limit CFG_RMAX (`kinematic_band`),
 # 0 (or no limit) the paper's instantaneous bands.
@@ -875,7 +948,7 @@ def _turn_away(px, py, phi, psi, R0, N, o_rec, o_clear, poly_x, poly_y, poly_off
 
 @numba.njit(cache=True)
 def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin):
+                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin=0.0):
     """All bands with the intruders' radii given up by ``give`` (the polygons' bands unchanged)."""
     N = int_pos.shape[0]
     n_poly = b_s.shape[0] - nb_int
@@ -884,7 +957,7 @@ def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp
     y_o = np.empty(4 * N + n_poly, dtype=np.int64)
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
                          y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(4), np.empty(4), o_ta, o_tb,
-                         r_kin)
+                         r_kin, a_kin)
     for q in range(n_poly):
         y_s[nb + q] = b_s[nb_int + q]
         y_l[nb + q] = b_l[nb_int + q]
@@ -950,6 +1023,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     dt = cfg[CFG_DT]
     r_max = cfg[CFG_RMAX]
     r_kin = r_max if cfg[CFG_KINEMATIC] > 0.5 else 0.0
+    a_kin = cfg[CFG_ACCEL] if r_kin > 0.0 else 0.0
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
     lead = cfg[CFG_LEAD]
@@ -966,7 +1040,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
-                           cfg[CFG_LOOKAHEAD], r_kin)
+                           cfg[CFG_LOOKAHEAD], r_kin, a_kin)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way
@@ -980,24 +1054,24 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
         R_way = math.hypot(wx - px, wy - py)
         cap = cfg[CFG_CAPTURE]
         y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap, 2.0,
-                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
+                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
         if _all_blocked(y_s, y_l, y_o, theta_way):
             zones_only = True
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
+                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
         else:
             lo = 0.0
             hi = 2.0
             for _ in range(_YIELD_STEPS):
                 mid = 0.5 * (lo + hi)
                 y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0,
-                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
+                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
                 if _all_blocked(y_s, y_l, y_o, theta_way):
                     lo = mid
                 else:
                     hi = mid
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin)
+                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
             for i in range(N):
                 if o_rec[i]:
                     o_Rp[i] = o_Rb[i]  # the record shows the radius flown

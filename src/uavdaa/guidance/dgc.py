@@ -10,6 +10,7 @@ import numpy as np
 
 from uavdaa.geometry.arcs import arcs_from_lengths as _to_public
 from uavdaa.guidance._kernel import (
+    CFG_ACCEL,
     CFG_CAPTURE,
     CFG_DT,
     CFG_HYST,
@@ -270,6 +271,13 @@ class DGC(LawBase):
         can reach at its limit. False (the default) is the paper's instantaneous bands; without a
         ``turn_rate_limit`` the bands are the instantaneous ones (as DAIDALUS with turn rate and bank
         angle 0). 2-D only. The fleet stepper flies it (the compiled kernel's).
+    turn_accel_limit : float or None
+        With ``kinematic_bands``, the roll-in (rad/s^2): the kinematic path's turn rate ramps from 0
+        (wings level) at this rate to ``turn_rate_limit`` and then holds it, instead of turning at the
+        limit at once, so a vehicle that takes time to bank sees the headings its roll-in cannot reach
+        blocked. For an aircraft with roll-rate limit p (rad/s) at airspeed V, g p / V bounds the
+        rate at which its coordinated turn rate g tan(bank) / V can grow (docs/dynamics.md). None (the
+        default) turns at the limit at once. The fleet stepper flies it (the compiled kernel's).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -312,6 +320,7 @@ class DGC(LawBase):
     squeeze: str = "keep-zones"
     lead_time: float = 0.0
     kinematic_bands: bool = False
+    turn_accel_limit: float | None = None
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -331,9 +340,11 @@ class DGC(LawBase):
             raise ValueError(f"kinematic_bands: must be true or false, got {p['kinematic_bands']!r}")
         if p["kinematic_bands"] and p["h0"] is not None:
             raise ValueError("kinematic_bands: the kinematic bands are 2-D; not with h0 (the 3-D law)")
-        for key in ("h0", "lookahead_time"):
+        for key in ("h0", "lookahead_time", "turn_accel_limit"):
             if p[key] is not None:
                 require_positive(p, (key,))
+        if p["turn_accel_limit"] is not None and not p["kinematic_bands"]:
+            raise ValueError("turn_accel_limit: the roll-in is part of the kinematic bands; set kinematic_bands too")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -356,6 +367,7 @@ class DGC(LawBase):
         cfg[CFG_LOOKAHEAD] = float(p["lookahead_time"]) if p["lookahead_time"] is not None else 0.0
         cfg[CFG_KINEMATIC] = 1.0 if p["kinematic_bands"] else 0.0
         cfg[CFG_LEAD] = float(p["lead_time"])
+        cfg[CFG_ACCEL] = float(p["turn_accel_limit"]) if p["turn_accel_limit"] is not None else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
