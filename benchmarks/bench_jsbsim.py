@@ -223,13 +223,18 @@ def main(argv=None):
     ap.add_argument("--filter", help="the sensor filter of every vehicle (default the encounter's, 'lowpass'; "
                                      "'lowpass-predict' has no lag)")
     ap.add_argument("--from-json", nargs="+", metavar="FILE",
-                    help="fly nothing: print the table of the rows saved in these files (merged)")
+                    help="fly nothing: print the table of the rows saved in these files (merged; a row "
+                         "of the same encounter, scale, model and air in two files is kept once)")
     a = ap.parse_args(argv)
     if a.from_json:
-        rows = []
+        rows, seen = [], set()
         for path in a.from_json:
             with open(path) as f:
-                rows += json.load(f)["rows"]
+                for r in json.load(f)["rows"]:
+                    key = (r["encounter"], r["scale"], r["model"], r["limit_known"], r["air"])
+                    if key not in seen:  # a row flown in two files (the unicycle's) is kept once
+                        seen.add(key)
+                        rows.append(r)
         print_table(summary(rows))
         return 0
     if a.count < 1:
