@@ -223,8 +223,8 @@ def test_an_unannounced_turn_keeps_the_sender_within_delta_of_its_intent(speed, 
     code = np.array([T_COOPERATIVE])
     sig = np.zeros(1)
     vel = speed * np.array([[math.cos(psi0), math.sin(psi0)]])
-    age_margin_kernel(code, np.zeros((1, 2)), vel, np.array([age]), 3.0, 0.0, turn, 500.0, 500.0, 0.0, 0.0, 50.0,
-                      6.0, sig)
+    age_margin_kernel(code, np.zeros((1, 2)), vel, np.array([age]), 3.0, 0.0, turn, 0.0, 500.0, 500.0, 0.0, 0.0,
+                      50.0, 6.0, sig)
     assert code[0] == T_COOPERATIVE and sig[0] == pytest.approx(3.0 + delta / 3.0)
 
 
@@ -243,10 +243,12 @@ def test_an_aged_intent_widens_the_band_and_the_give_way_clearance():
         own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[150.0 + 14.0 * age, 60.0]], goal=[[-1000.0, 60.0]],
                                     age=age), measured=(150.0, 60.0))
         assert law.treat(own, world)[0] == {"other": want}
-    # with unannounced_turn = 0 an intent counts as exact at any age, as before
+    # with unannounced_turn = give_way_turn = 0 an intent counts as exact at any age
     own, world = _head_on(_view(1, own_rank=1, rank=2, pos=[[178.0, 60.0]], goal=[[-1000.0, 60.0]], age=2.0),
                           measured=(150.0, 60.0))
-    assert DGCCoop(unannounced_turn=0.0, stale_after=3.0).treat(own, world)[0] == {"other": GIVE_WAY}
+    assert DGCCoop(unannounced_turn=0.0, give_way_turn=0.0, stale_after=3.0).treat(own, world)[0] == {"other": GIVE_WAY}
+    # by default (give_way_turn = pi) the give-way vehicle may have turned anywhere: R0 + 2 V a = 106 m
+    assert DGCCoop(unannounced_turn=0.0, stale_after=3.0).treat(own, world)[0] == {"other": COOPERATIVE}
 
 
 def test_intent_older_than_stale_after_flies_the_non_cooperative_dgc():
@@ -261,3 +263,123 @@ def test_intent_older_than_stale_after_flies_the_non_cooperative_dgc():
     np.testing.assert_array_equal(coop.positions, plain.positions)
     assert {v for r in coop.records for v in r.treatment.values()} <= {STALE, NO_INTENT}
     assert coop.metrics()["fleet_min_separation_vehicles_m"] >= 0.98 * sc.parameters.R0
+
+
+def _cpa(r, w, horizon):
+    """Closed form: the least |r + w t| over t in [0, horizon]."""
+    r, w = np.asarray(r, float), np.asarray(w, float)
+    w2 = float(w @ w)
+    t = min(max(-float(r @ w) / w2, 0.0), horizon) if w2 > 0 else 0.0
+    return float(np.hypot(*(r + w * t)))
+
+
+def test_a_give_way_vehicle_that_turned_after_its_broadcast_is_not_left_out():
+    """The traced ring:200 encounter (uav6 stand-on, uav169 give-way, t = 446.7 s, docs/algorithm.md "Why
+    pairs passed inside R0 on ring:200"): uav169's last broadcast, 0.7 s old, said it resolved against
+    another vehicle aiming at -4.8 deg; since then it had turned to 82 deg. Its true state (closed form)
+    comes within R0 of uav6's track, yet with give_way_turn = 0 uav6 left it out: its intent, taken as
+    exact, cleared uav6 by 50.3 m. By default it may have turned anywhere (2 V a = 19.6 m): kept."""
+    own = OwnState(position=np.array([-230.84, 188.14]), heading=0.6036, speed=14.0, goal=np.array([6253.43, 1192.91]))
+    true_pos, true_head = np.array([-186.58, 211.61]), 1.4387
+    rows = IntentRows(shares=np.ones(1, bool), age=np.array([0.7]), position=np.array([[-192.90, 205.22]]),
+                      speed=np.array([14.0]), plan=np.array([[[3578.33, -5265.36]]]), resolving=np.ones(1, bool),
+                      side=np.array([-1]), aim=np.array([-0.0841]), defining=("uav153",), rank=np.array([169]))
+    view = IntentView.from_rows(rows, own_id="uav6", own_rank=6, time=446.7)
+    true_vel = 14.0 * np.array([math.cos(true_head), math.sin(true_head)])
+    world = Perception(intruder_positions=true_pos[None], intruder_velocities=true_vel[None],
+                       intruder_sigma=np.array([11.0]), intruder_ids=("uav169",), intents=view)
+    own_vel = 14.0 * np.array([math.cos(own.heading), math.sin(own.heading)])
+    law = DGCCoop()
+    # the reference: the true relative motion enters R0 within the give-way horizon
+    assert _cpa(true_pos - own.position, true_vel - own_vel, law.give_way_horizon) < law.R0
+    # the flight's law, trusting the intent as exact: left out on a prediction 8 m off the truth
+    exact = DGCCoop(give_way_turn=0.0)
+    treatment, keep, pos, vel, sig = exact.treat(own, world)
+    assert treatment == {"uav169": GIVE_WAY} and not keep[0]
+    assert 7.0 < math.dist(pos[0], true_pos) <= 2 * 14.0 * 0.7
+    assert _cpa(pos[0] - own.position, vel[0] - own_vel, law.give_way_horizon) > law.R0
+    # the fix: taken into the bands, and uav6 resolves against it
+    c = law.command(own, world)
+    assert c.record.treatment == {"uav169": COOPERATIVE}
+    assert c.record.status == "resolving" and c.record.defining_object == "uav169"
+
+
+@settings(max_examples=80, deadline=None)
+@given(rx=st.floats(-150.0, 150.0), ry=st.floats(-150.0, 150.0), psi0=st.floats(-math.pi, math.pi),
+       own_psi=st.floats(-math.pi, math.pi), speed=st.floats(5.0, 25.0), age=st.floats(0.0, 0.95),
+       turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(-math.pi, math.pi)), min_size=0, max_size=4))
+def test_a_give_way_vehicle_left_out_clears_the_own_track_wherever_it_turned(rx, ry, psi0, own_psi, speed, age,
+                                                                              turns):
+    """Brute force: a give-way sender announces heading psi0 (resolving) at its stamp, then flies any
+    piecewise heading (turns of any size at random instants) for the message's age. Whenever the
+    stand-on vehicle leaves it out, its true position, moving as announced, clears the own track by
+    R0 over the horizon (sampled), so the exemption holds whatever turn the message did not carry."""
+    h = 1e-3
+    n = int(round(age / h))
+    psi = np.full(n, psi0)
+    for at, heading in sorted(turns):
+        psi[int(at * n):] = heading
+    start = np.array([rx, ry])
+    true = start + speed * h * np.array([np.cos(psi).sum(), np.sin(psi).sum()])
+    rows = IntentRows(shares=np.ones(1, bool), age=np.array([n * h]), position=start[None], speed=np.array([speed]),
+                      plan=np.array([[[5000.0, 5000.0]]]), resolving=np.ones(1, bool), side=np.array([1]),
+                      aim=np.array([psi0]), defining=(None,), rank=np.array([2]))
+    own = OwnState(position=np.zeros(2), heading=own_psi, speed=14.0, goal=np.array([3000.0, 0.0]))
+    world = Perception(intruder_positions=true[None], intruder_velocities=np.zeros((1, 2)),
+                       intruder_sigma=np.array([11.0]), intruder_ids=("other",),
+                       intents=IntentView.from_rows(rows, own_id="own", own_rank=1, time=10.0))
+    law = DGCCoop()
+    if law.treat(own, world)[0].get("other") != GIVE_WAY:
+        return
+    w = speed * np.array([math.cos(psi0), math.sin(psi0)]) - 14.0 * np.array([math.cos(own_psi), math.sin(own_psi)])
+    t = np.linspace(0.0, law.give_way_horizon, 6001)
+    assert np.hypot(*(true[None] + w[None] * t[:, None]).T).min() > law.R0 - 1e-6
+
+
+def _ring200_cluster(give_way_turn):
+    """Four vehicles of ring:200 as they flew at t = 456 s (positions, headings, goals, filing order),
+    cooperative dgc-coop on fresh 1 Hz intent, flown anew for 15 s."""
+    from uavdaa.scenario.builtin import ring
+    from uavdaa.scenario.model import scenario_from_dict
+
+    d = ring(200)
+    d["parameters"]["time_limit"] = 15.0
+    d["vehicles"] = [
+        {"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop", "sees": "all",
+         "cooperative": True}
+        for i, s, g, h in (("uav6", [-170.42, 172.41], [6253.43, 1192.91], -100.62),
+                           ("uav11", [-170.58, 55.75], [5989.83, 2156.47], 22.84),
+                           ("uav22", [-146.14, 113.1], [4905.24, 4057.97], 90.23),
+                           ("uav121", [-66.9, 219.16], [-5030.28, -3901.89], 157.48))]
+    return scenario_from_dict(d), {"dgc-coop": {"give_way_turn": give_way_turn}}
+
+
+def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_default():
+    """uav22 (give-way) turns after its first broadcast; with the intent taken as exact (give_way_turn
+    = 0) uav6 leaves it out while the true pair closes from 64 m to below 0.98 R0; by default uav6
+    takes it back into its bands within the period and the fleet keeps 0.98 R0. Separation is judged
+    on the flown positions; both engines fly it bit for bit (dense sensing)."""
+    from uavdaa.sim.fleet import simulate_fleet
+
+    lows = {}
+    for gw in (0.0, math.pi):
+        sc, flo = _ring200_cluster(gw)
+        e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
+        f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
+        np.testing.assert_array_equal(f.positions, e.positions)
+        P = e.positions
+        n = P.shape[1]
+        lows[gw] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(n) for b in range(a + 1, n))
+        if gw == 0.0:
+            # the cause, in uav6's records: uav22 left out while its true state closes inside R0
+            wrong = 0
+            for k, r in enumerate(e.records):
+                if r.treatment.get("uav22") != GIVE_WAY:
+                    continue
+                rel = P[k, 2] - P[k, 0]
+                w = 14.0 * np.array([math.cos(e.headings[k, 2]) - math.cos(e.headings[k, 0]),
+                                     math.sin(e.headings[k, 2]) - math.sin(e.headings[k, 0])])
+                wrong += _cpa(rel, w, 6.0) < sc.parameters.R0
+            assert wrong > 0
+    R0 = sc.parameters.R0
+    assert lows[0.0] < 0.98 * R0 <= lows[math.pi]

@@ -18,8 +18,8 @@ from uavdaa.guidance._kernel import RESOLVING
 from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, age_margin_kernel, treat_kernel
 
 # layout of the cooperative parameter vector prm
-(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN) = range(10)
-C_SIZE = 10
+(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN) = range(11)
+C_SIZE = 11
 
 
 @numba.njit(cache=True)
@@ -30,8 +30,9 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     ``others`` (N,) are the intruders' table rows, ``pos``/``vel``/``sig`` (N, 2)/(N, 2)/(N,) what
     the sensors give (m, m/s, m), changed in place: a cooperative intruder gets its intent's
     position and velocity and the sigma of its intent's age (`uavdaa.guidance.intent.age_margin_kernel`:
-    ``intent_sigma + (intent_sigma_growth + V unannounced_turn / 3) * age``), a give-way intruder within
-    R0 + V age unannounced_turn of the own track being taken back into the bands; a give-way
+    ``intent_sigma + (intent_sigma_growth + V min(unannounced_turn, 2) / 3) * age``), a give-way intruder
+    within R0 + delta_g(age) of the own track being taken back into the bands (delta_g = 2 V age with
+    the default ``give_way_turn`` of pi: wherever it turned since its stamp); a give-way
     intruder its intent's position and velocity. Only the intruders measured within the
     recognition range plus the conformance bound are treated. Returns ``(code, keep)``: (N,) the
     treatment codes of `treat_kernel` (-1: too far to be treated) and (N,) bool, the rows handed to
@@ -59,10 +60,11 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     c = treat_kernel(others[near], pos[near], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
                      prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age)
-    # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `intent_sigma_growth`)
+    # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `give_way_turn`,
+    # `intent_sigma_growth`)
     isig = np.empty(m)
-    age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], own_x, own_y, own_vx, own_vy,
-                      prm[C_R0], prm[C_HORIZON], isig)
+    age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], prm[C_GW_TURN], own_x, own_y,
+                      own_vx, own_vy, prm[C_R0], prm[C_HORIZON], isig)
     for r in range(m):
         q = near[r]
         code[q] = c[r]

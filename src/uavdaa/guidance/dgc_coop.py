@@ -11,12 +11,14 @@ of it. Per intruder, per decision:
 * **prediction**: a cooperative intruder's position and velocity are those of its intent
   (`predict_intent`: along its plan, or along its aimed heading while it resolves), with the
   uncertainty sigma(a) = ``intent_sigma`` + delta(a) / 3 in eqs. (3) and (6) in place of the
-  sensor's, where delta(a) = V a ``unannounced_turn`` bounds how far a sender at speed V may be off
-  a message a s old (`uavdaa.guidance.intent.age_margin_kernel`);
+  sensor's, where delta(a) = V a min(``unannounced_turn``, 2) bounds how far a sender at speed V may
+  be off a message a s old (`uavdaa.guidance.intent.age_margin_kernel`);
 * **responsibility** (deterministic): of two cooperative vehicles the one of higher rank (lower
   priority: filed later) gives way. The stand-on vehicle leaves a cooperative give-way intruder
   out of its bands unless that intruder's intent (its resolution included) still brings it
-  within R0 + delta(a) of the stand-on vehicle's current track within ``give_way_horizon`` s;
+  within R0 + delta_g(a) of the stand-on vehicle's current track within ``give_way_horizon`` s,
+  delta_g(a) = V a min(max(``unannounced_turn``, ``give_way_turn``), 2): by default (pi) 2 V a,
+  wherever the intruder may have turned since the stamp of its message;
 * **reciprocity**: when a vehicle resolves against a cooperative intruder of higher priority
   that is itself resolving against it, it takes the intruder's sense of rotation, so the two
   never mirror each other (both turn right or both turn left, each in its own frame).
@@ -36,6 +38,7 @@ from uavdaa.guidance.coop_kernel import (
     C_BOUND,
     C_CAPTURE,
     C_GROWTH,
+    C_GW_TURN,
     C_HORIZON,
     C_HYST_FORCED,
     C_R0,
@@ -110,10 +113,16 @@ class DGCCoop(DGC):
     unannounced_turn : float
         Largest heading change (rad) a sender may have made since the stamp of the message held of
         it without announcing it (it changed its resolution, or the message announcing that was
-        late or lost). A sender flying at V is then at most delta(a) = V a ``unannounced_turn`` off
-        an intent a s old: its sigma in eqs. (3) and (6) is ``intent_sigma`` + delta(a) / 3, and a
-        give-way intruder is left out only while its intent clears the own track by R0 + delta(a).
-        0 trusts every intent as exact whatever its age.
+        late or lost). A sender flying at V is then at most delta(a) = V a min(``unannounced_turn``, 2)
+        off an intent a s old (2 V a: any turn): its sigma in eqs. (3) and (6) is ``intent_sigma`` +
+        delta(a) / 3. 0 trusts every intent in the bands as exact whatever its age.
+    give_way_turn : float
+        The same bound (rad) for the give-way test only: a lower-priority intruder is left out only
+        while its intent clears the own track by R0 + delta_g(a), delta_g(a) = V a min(max(
+        ``unannounced_turn``, ``give_way_turn``), 2). The default, pi, assumes any turn since the
+        stamp (delta_g = 2 V a): a vehicle that resolves re-decides every step and may fly a heading
+        its last broadcast did not announce (docs/algorithm.md, "Why pairs passed inside R0 on
+        ring:200"); 0 leaves it out on its intent as exact.
     intent_sigma_growth : float
         A further growth (m/s) of that standard deviation with the age of the message: an intent
         ``a`` s old counts ``intent_sigma + (intent_sigma_growth + V unannounced_turn / 3) * a``.
@@ -124,8 +133,8 @@ class DGCCoop(DGC):
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
-    >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn
-    ('dgc-coop', 3.0, 6.0, 0.0)
+    >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
+    ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
     """
 
     name = "dgc-coop"
@@ -133,6 +142,7 @@ class DGCCoop(DGC):
     intent_sigma: float = 3.0
     conformance_bound: float = 100.0
     unannounced_turn: float = 0.0
+    give_way_turn: float = math.pi
     intent_sigma_growth: float = 0.0
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
@@ -141,7 +151,7 @@ class DGCCoop(DGC):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
-        for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn"):
+        for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn", "give_way_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
                 raise ValueError(f"{key}: must be a non-negative number, got {v!r}")
@@ -155,10 +165,11 @@ class DGCCoop(DGC):
         self._cache("_forced_cfg", forced)
         p = self.params
         prm = np.zeros(C_SIZE)
-        prm[[C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN]] = (
+        keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN]
+        prm[keys] = (
             p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
             p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS,
-            p["unannounced_turn"])
+            p["unannounced_turn"], p["give_way_turn"])
         self._cache("_coop_prm", prm)
 
     def coop_config(self):

@@ -310,34 +310,45 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
 
 
 @numba.njit(cache=True)
-def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, own_x, own_y, own_vx, own_vy, R0, horizon,
-                      out_sigma):
+def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, give_way_turn, own_x, own_y, own_vx, own_vy, R0,
+                      horizon, out_sigma):
     """The uncertainty of an aged intent, and the give-way test with its margin, compiled (after `treat_kernel`).
 
     A sender may have changed its heading since the stamp of the message held of it, by up to
     ``turn`` (rad) unannounced: flying at its speed V it is then off the prediction by at most
-    delta(a) = V a turn (a, s, the message's age), plus ``growth`` * 3 a for any other drift
-    (m/s). Writes, for every cooperative or give-way row, sigma(a) = ``sigma0`` + delta(a) / 3 into
-    ``out_sigma`` (so that 3 sigma(a) = 3 sigma0 + delta(a) in eqs. (3) and (6)); and turns a
-    give-way row (``T_GIVE_WAY``) back into a cooperative one (``T_COOPERATIVE``: taken into the
-    bands) when its intent comes within R0 + delta(a) of the own ship's current track over
-    ``horizon`` s. ``pos``, ``vel`` (k, 2) are the intent-predicted states (`treat_kernel`'s
-    outputs); ``code`` (k,) is changed in place. With ``turn`` = ``growth`` = 0 nothing changes.
+    delta(a) = V a min(turn, 2) (a, s, the message's age; the arc bound V a turn, capped at 2 V a,
+    the diameter of the disc of radius V a about its stamp position that holds both it and the
+    prediction), plus ``growth`` * 3 a for any other drift (m/s). Writes, for every cooperative or
+    give-way row, sigma(a) = ``sigma0`` + delta(a) / 3 into ``out_sigma`` (so that 3 sigma(a) =
+    3 sigma0 + delta(a) in eqs. (3) and (6)); and turns a give-way row (``T_GIVE_WAY``) back into a
+    cooperative one (``T_COOPERATIVE``: taken into the bands) when its intent comes within
+    R0 + delta_g(a) of the own ship's current track over ``horizon`` s, where delta_g is delta with
+    the turn max(``turn``, ``give_way_turn``): a vehicle is left to give way only on what it may
+    have done since its stamp (``give_way_turn`` = pi: any turn, delta_g = 2 V a + 3 growth a).
+    ``pos``, ``vel`` (k, 2) are the intent-predicted states (`treat_kernel`'s outputs); ``code``
+    (k,) is changed in place. With ``turn`` = ``give_way_turn`` = ``growth`` = 0 nothing changes.
 
     Examples
     --------
     >>> code = np.array([T_GIVE_WAY]); sig = np.zeros(1)
     >>> age_margin_kernel(code, np.array([[200.0, 60.0]]), np.array([[-14.0, 0.0]]), np.array([2.0]), 3.0, 0.0,
-    ...                   0.5, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
+    ...                   0.5, 0.0, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
     >>> int(code[0]) == T_COOPERATIVE, round(float(sig[0]), 3)  # 60 m < R0 + 14 * 2 * 0.5 = 64 m
     (True, 7.667)
+    >>> code = np.array([T_GIVE_WAY])  # 0.5 s old, any turn: 60 m < R0 + 2 * 14 * 0.5 = 64 m
+    >>> age_margin_kernel(code, np.array([[200.0, 60.0]]), np.array([[-14.0, 0.0]]), np.array([0.5]), 3.0, 0.0,
+    ...                   0.0, math.pi, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
+    >>> int(code[0]) == T_COOPERATIVE, float(sig[0])  # its sigma in the bands stays sigma0 (turn = 0)
+    (True, 3.0)
     """
     for r in range(code.shape[0]):
         if code[r] != T_COOPERATIVE and code[r] != T_GIVE_WAY:
             continue
         a = max(age[r], 0.0)
-        delta = a * (math.hypot(vel[r, 0], vel[r, 1]) * turn + 3.0 * growth)
+        v = math.hypot(vel[r, 0], vel[r, 1])
+        delta = a * (v * min(turn, 2.0) + 3.0 * growth)
         out_sigma[r] = sigma0 + delta / 3.0
+        delta = a * (v * min(max(turn, give_way_turn), 2.0) + 3.0 * growth)
         if code[r] == T_GIVE_WAY and delta > 0.0:
             rx = pos[r, 0] - own_x
             ry = pos[r, 1] - own_y
