@@ -8,7 +8,8 @@ several repetitions (the machine may be shared); its spread over the repetitions
 max, in the value's unit) is in ``details.spread`` and in the table.
 
 Groups: ``pc``, ``decision``, ``intruders``, ``fleet-10``, ``fleet-100``, ``fleet-1000``,
-``fleet-10000``, ``campaign``, ``campaign-engine``, ``bluesky``, ``jsbsim``. See benchmarks/README.md and
+``fleet-10000``, ``fleet-congested`` (the congested middle of ring(1000), dgc-coop and DGC; not in
+``--quick``), ``campaign``, ``campaign-engine``, ``bluesky``, ``jsbsim``. See benchmarks/README.md and
 docs/performance.md.
 """
 from __future__ import annotations
@@ -28,9 +29,9 @@ import numpy as np
 from uavdaa.errors import ValidationError
 
 TAG = "UAVDAA-BENCH "
-GROUPS = ("pc", "decision", "intruders", "fleet-10", "fleet-100", "fleet-1000", "fleet-10000", "campaign",
-          "campaign-engine", "bluesky", "jsbsim")
-QUICK_SKIP = ("fleet-10000",)
+GROUPS = ("pc", "decision", "intruders", "fleet-10", "fleet-100", "fleet-1000", "fleet-10000", "fleet-congested",
+          "campaign", "campaign-engine", "bluesky", "jsbsim")
+QUICK_SKIP = ("fleet-10000", "fleet-congested")
 MiB = 1024.0 * 1024.0
 
 
@@ -490,6 +491,76 @@ def group_fleet(n, quick=False):
                         "(best of the steps timed)")]
 
 
+CONGESTED_N = 1000
+CONGESTED_STEP = 24_000  # t = 2400 s: the most candidate intruders per UAV of ring(1000)'s dgc-coop flight
+CONGESTED_WINDOW = 100
+
+
+def congested_stepper(law, n=CONGESTED_N, step=CONGESTED_STEP):
+    """ring(n) with every UAV on ``law`` (as ``uavdaa reproduce dense`` flies it: a law that shares intent
+    makes the fleet cooperative) on the fleet stepper, sparse sensing, flown to ``step`` in one call."""
+    from uavdaa.scenario.io import fleet_override_list, load_scenario
+    from uavdaa.sim.fleet import FleetStepper
+
+    spec = f"ring:{int(n)}"
+    st = FleetStepper(load_scenario(spec, overrides=fleet_override_list(spec, law)), seed=0, sensing="sparse")
+    return st.advance(step)
+
+
+def time_window(st, steps, repeats):
+    """CPU time (``time.process_time``, s) per step of the ``steps`` steps after the state of ``st``,
+    flown ``repeats`` times from copies of it (the same window each time); ``st`` is left as it was.
+    Returns (per-step CPU of each repetition, mean step stats of the window)."""
+    import copy
+
+    per = []
+    stats = None
+    for _ in range(repeats):
+        s = copy.deepcopy(st)
+        cand = rec = res = 0
+        cpu = 0.0
+        for _ in range(steps):
+            c0 = time.process_time()
+            s.step()
+            cpu += time.process_time() - c0
+            q = s.last_step_stats
+            cand += q["candidates"]
+            rec += q["recognised"]
+            res += int(np.count_nonzero(s.prev_side))
+        per.append(cpu / steps)
+        act = int(s.active.sum())
+        stats = {"active": act, "candidates_per_uav": cand / steps / max(1, act),
+                 "recognised_per_uav": rec / steps / max(1, act), "resolving_per_step": res / steps}
+    return per, stats
+
+
+def group_fleet_congested(quick=False, n=CONGESTED_N, step=CONGESTED_STEP, window=CONGESTED_WINDOW):
+    """The congested middle of ring(n): dgc-coop and DGC each flown to ``step``, then a window timed by CPU."""
+    from uavdaa.sim.fleet import warm_up
+
+    warm_up()
+    reps = 2 if quick else 5
+    out = []
+    best = {}
+    for law in ("dgc-coop", "dgc"):
+        c0 = time.process_time()
+        st = congested_stepper(law, n, step)
+        fly = time.process_time() - c0
+        per, stats = time_window(st, window, reps)
+        best[law] = min(per)
+        out.append(_result(f"fleet.congested.{n}.{law}", 1e3 * best[law], "ms", spread_of=1e3 * np.array(per),
+                           steps_timed=window, from_step=step, flown_to_step_cpu_s=fly, **stats,
+                           how=f"FleetStepper(ring({n}) with every UAV on {law}, sensing='sparse').advance({step}), "
+                               f"then the next {window} steps by CPU time (time.process_time), best of {reps} "
+                               "repetitions of the same window from copies of the state"))
+    target = "<= 10 ms" if n == 1000 else None
+    out[0]["target"] = target
+    out[0]["ok"] = bool(1e3 * best["dgc-coop"] <= 10.0) if target else None
+    out.append(_result(f"fleet.congested.{n}.ratio", best["dgc-coop"] / best["dgc"], "x DGC",
+                       how="dgc-coop's step over DGC's, same window of the same ring, same process"))
+    return out
+
+
 def _campaign_summary(ms):
     sep = np.array([m["min_separation_m"] if m["min_separation_m"] is not None else np.nan for m in ms])
     ft = np.array([m["flight_time_s"] for m in ms])
@@ -734,6 +805,8 @@ def run_group(name, quick=False):
         res = group_decision(quick)
     elif name == "intruders":
         res = group_intruders(quick)
+    elif name == "fleet-congested":
+        res = group_fleet_congested(quick)
     elif name.startswith("fleet-"):
         res = group_fleet(int(name.split("-", 1)[1]), quick)
     elif name == "campaign":
@@ -877,7 +950,7 @@ def run_all(groups=None, *, quick=False, bluesky=None, json_path=None, echo=prin
               dynamic_ncols=True) as bar:
         for g in bar:
             bar.set_postfix_str(g)
-            report["groups"].append(run_group_subprocess(g, quick))
+            report["groups"].append(run_group_subprocess(g, quick, timeout=7200 if g == "fleet-congested" else 1800))
     report["table"] = format_table(report)
     if echo:
         echo(report["table"])

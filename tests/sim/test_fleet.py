@@ -235,6 +235,28 @@ def test_min_pair_distance():
     assert min_pair_distance(np.zeros((1, 2))) == math.inf
 
 
+def test_min_pair_below_an_upper_bound_is_the_brute_force_minimum():
+    """The fleet's running minimum: the closest pair exactly (the same float) when it is below the
+    bound, else inf, whatever the bound (the search starts at cells of the bound's width)."""
+    from uavdaa.sim.spatial import grid_min_pair_below
+
+    rng = np.random.default_rng(11)
+    for n, spread in ((2, 300.0), (60, 2e3), (500, 3e4), (500, 2e2)):
+        p = rng.uniform(-spread, spread, (n, 2))
+        p[::9] = np.round(p[::9] / 50.0) * 50.0  # points on cell boundaries
+        mask = rng.random(n) > 0.2
+        x, y = p[:, 0].copy(), p[:, 1].copy()
+        idx = np.flatnonzero(mask)
+        best = math.inf
+        for a in range(len(idx)):  # the kernel's own expression, pair by pair (i < j)
+            for b in range(a + 1, len(idx)):
+                i, j = idx[a], idx[b]
+                best = min(best, math.hypot(x[i] - x[j], y[i] - y[j]))
+        for upper in (math.inf, 1e4, 350.0, 2.0 * best, best, 0.5 * best, 1e-9, 0.0):
+            want = best if best < upper else math.inf
+            assert grid_min_pair_below(x, y, mask, 350.0, upper) == want, (n, spread, upper)
+
+
 def test_recognition_is_not_quadratic():
     """Each UAV of a 2000-ring is handed a handful of candidate intruders, not the fleet."""
     st = FleetStepper(ring_scenario(2000), sensing="sparse")

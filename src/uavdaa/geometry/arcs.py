@@ -29,18 +29,22 @@ def union_kernel(starts, lengths, owners_lo, owners_hi, n):
     counter-clockwise (left) end of arc i; the merged arcs carry the owners of their own ends.
     A merged arc of length >= 2 pi is the whole circle (start -pi, length 2 pi, owners -1).
     """
-    out_s = np.empty(2 * n + 1)
-    out_l = np.empty(2 * n + 1)
-    out_olo = np.empty(2 * n + 1, dtype=np.int64)
-    out_ohi = np.empty(2 * n + 1, dtype=np.int64)
+    # the eight work arrays are slices of two allocations (one per dtype)
+    w = 2 * n + 1
+    fb = np.empty(2 * w + 4 * n)
+    ib = np.empty(2 * w + 4 * n, dtype=np.int64)
+    out_s = fb[:w]
+    out_l = fb[w:2 * w]
+    out_olo = ib[:w]
+    out_ohi = ib[w:2 * w]
     if n == 0:
         return out_s[:0], out_l[:0], out_olo[:0], out_ohi[:0]
     # Split every arc into linear pieces on [-pi, pi).
     m = 0
-    ps = np.empty(2 * n)
-    pe = np.empty(2 * n)
-    plo = np.empty(2 * n, dtype=np.int64)
-    phi = np.empty(2 * n, dtype=np.int64)
+    ps = fb[2 * w:2 * w + 2 * n]
+    pe = fb[2 * w + 2 * n:]
+    plo = ib[2 * w:2 * w + 2 * n]
+    phi = ib[2 * w + 2 * n:]
     for i in range(n):
         L = lengths[i]
         if not (L > 0.0):

@@ -677,22 +677,31 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     J = poly_off.shape[0] - 1
     M = N + J
     nbuf = 4 * N + (KIN_MAX_ARCS * J if r_kin > 0.0 else J)
-    b_s = np.empty(nbuf)
-    b_l = np.empty(nbuf)
+    # the per-object arrays are slices of three allocations (one per dtype), not fifteen
+    fb = np.empty(2 * nbuf + 4 * M + 4 * N + 8)
+    b_s = fb[:nbuf]
+    b_l = fb[nbuf:2 * nbuf]
+    f = 2 * nbuf
+    o_Rlo = fb[f:f + M]
+    o_Rhi = fb[f + M:f + 2 * M]
+    o_Rb = fb[f + 2 * M:f + 3 * M]
+    o_clear = fb[f + 3 * M:f + 4 * M]
+    f += 4 * M
+    o_P = fb[f:f + N]
+    o_Rp = fb[f + N:f + 2 * N]
+    o_ta = fb[f + 2 * N:f + 3 * N]
+    o_tb = fb[f + 3 * N:f + 4 * N]
+    f += 4 * N
+    tmp_s = fb[f:f + 4]
+    tmp_l = fb[f + 4:f + 8]
+    fb[2 * nbuf:f] = 0.0
+    o_clear[:] = np.inf
+    o_tb[:] = np.inf
     b_o = np.empty(nbuf, dtype=np.int64)
-    o_Rlo = np.zeros(M)
-    o_Rhi = np.zeros(M)
-    o_Rb = np.zeros(M)
-    o_clear = np.full(M, np.inf)
-    o_rec = np.zeros(M, dtype=np.bool_)
-    o_P = np.zeros(N)
-    o_Rp = np.zeros(N)
-    o_inside = np.zeros(M, dtype=np.bool_)
-    o_ahead = np.zeros(M, dtype=np.bool_)  # the band holds the current heading
-    tmp_s = np.empty(4)
-    tmp_l = np.empty(4)
-    o_ta = np.zeros(N)
-    o_tb = np.full(N, np.inf)
+    bb = np.zeros(3 * M, dtype=np.bool_)
+    o_rec = bb[:M]
+    o_inside = bb[M:2 * M]
+    o_ahead = bb[2 * M:]  # the band holds the current heading
     three_d = int_vert.shape[0] == N and N > 0
     theta_way = math.atan2(wy - py, wx - px)
     R_way = math.hypot(wx - px, wy - py)

@@ -41,26 +41,32 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     code = np.full(n, -1, dtype=np.int64)
     keep = np.ones(n, dtype=np.bool_)
     reach = prm[C_RC] + prm[C_BOUND]
-    m = 0
-    for q in range(n):
-        if math.hypot(pos[q, 0] - own_x, pos[q, 1] - own_y) < reach:
-            m += 1
-    if m == 0:
-        return code, keep
-    near = np.empty(m, dtype=np.int64)
+    # one pass gathers the near rows (their table rows and measured positions); the work arrays are
+    # two allocations (fleet speed: this runs once per cooperative decision)
+    iw = np.empty(2 * n, dtype=np.int64)
+    near = iw[:n]
+    v = iw[n:]
+    meas = np.empty((n, 2))
     m = 0
     for q in range(n):
         if math.hypot(pos[q, 0] - own_x, pos[q, 1] - own_y) < reach:
             near[m] = q
+            v[m] = others[q]
+            meas[m, 0] = pos[q, 0]
+            meas[m, 1] = pos[q, 1]
             m += 1
-    ipos = np.empty((m, 2))
-    ivel = np.empty((m, 2))
-    age = np.zeros(m)
-    c = treat_kernel(others[near], pos[near], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
+    if m == 0:
+        return code, keep
+    work = np.empty((2, m, 2))
+    ipos = work[0]
+    ivel = work[1]
+    work1 = np.zeros(2 * m)
+    age = work1[:m]
+    isig = work1[m:]
+    c = treat_kernel(v[:m], meas[:m], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
                      prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age)
     # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `intent_sigma_growth`)
-    isig = np.empty(m)
     age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], own_x, own_y, own_vx, own_vy,
                       prm[C_R0], prm[C_HORIZON], isig)
     for r in range(m):

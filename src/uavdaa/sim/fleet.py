@@ -56,9 +56,9 @@ from uavdaa.guidance.dgc import (
     CFG_SIZE,
     CLEAR,
     RESOLVING,
-    dgc_decide,
     packed_recognised,
 )
+from uavdaa.guidance._kernel import _decide  # `dgc_decide` (2-D) without its two allocations per call
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
 from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
 from uavdaa.guidance.pso import pso_follow_rate
@@ -253,6 +253,8 @@ def _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys, noise, last, rn
     out_keys = np.empty(m + mo, dtype=np.int64)
     out_noise = np.empty((m + mo, 4))
     out_last = np.empty(m + mo, dtype=np.int64)
+    cp1, ip1 = _ar1_gap(sig, a, b, 1)
+    cv1, iv1 = _ar1_gap(vs, a, b, 1)
     p = 0
     w = 0
     for i in range(n):
@@ -273,8 +275,11 @@ def _sense_sparse(k, P, pos, vel, active, querying, S, Sv, keys, noise, last, rn
             nvy = 0.0
             if p < mo and keys[p] == key:
                 d = k - last[p]
-                cp, ip = _ar1_gap(sig, a, b, d)
-                cv, iv = _ar1_gap(vs, a, b, d)
+                if d == 1:  # the usual gap, computed once per step
+                    cp, ip, cv, iv = cp1, ip1, cv1, iv1
+                else:
+                    cp, ip = _ar1_gap(sig, a, b, d)
+                    cv, iv = _ar1_gap(vs, a, b, d)
                 if sig > 0.0:
                     nx = cp * noise[p, 0] + ip * rng.standard_normal()
                     ny = cp * noise[p, 1] + ip * rng.standard_normal()
@@ -338,6 +343,9 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
     m = nb_pos.shape[0]
     nb_sig = np.full(m, sig_iso)
     no_cov = np.empty((0, 2, 2))  # the fleet has no Kalman filter: the kernel uses the isotropic sigmas
+    no_vert = np.empty((0, 3))  # 2-D: `dgc_decide` is `_decide` with these
+    no_own = np.empty(4)
+    no_code = np.empty(0, dtype=np.int64)
     state = np.empty(6)
     cand = 0
     rec = 0
@@ -391,26 +399,36 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
             py = poly_y
             po = poly_off
             prc = poly_rc
+        # the row's views: this vehicle's rows are its own (no other decision reads them), so
+        # DGC-coop's treatment changes them in place and drops the give-way rows by moving the
+        # kept ones to the front, in order
         r_pos = nb_pos[lo:hi]
         r_vel = nb_vel[lo:hi]
         r_sig = nb_sig[lo:hi]
         r_idx = idx[lo:hi]
         treated = law[i] == LAW_DGC_COOP and coop[i] and hi > lo
-        code = np.empty(0, dtype=np.int64)
-        kept = np.empty(0, dtype=np.int64)
+        code = no_code
         if treated:  # DGCCoop.treat: the cooperative intruders on their intent, the give-way ones left out
-            r_pos = r_pos.copy()
-            r_vel = r_vel.copy()
-            r_sig = r_sig.copy()
             code, keep = treat_rows(r_idx, r_pos, r_vel, r_sig, pos[i, 0], pos[i, 1], speed[i] * math.cos(heading[i]),
                                     speed[i] * math.sin(heading[i]), t, coop, r_stamp[i], r_slot[i], m_stamp, m_pos,
                                     m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE])
-            kept = np.flatnonzero(keep)
-            if kept.shape[0] < hi - lo:
-                r_pos = r_pos[kept]
-                r_vel = r_vel[kept]
-                r_sig = r_sig[kept]
-                r_idx = r_idx[kept]
+            w = 0
+            for q in range(hi - lo):
+                if keep[q]:
+                    if w < q:
+                        r_pos[w, 0] = r_pos[q, 0]
+                        r_pos[w, 1] = r_pos[q, 1]
+                        r_vel[w, 0] = r_vel[q, 0]
+                        r_vel[w, 1] = r_vel[q, 1]
+                        r_sig[w] = r_sig[q]
+                        r_idx[w] = r_idx[q]
+                        code[w] = code[q]
+                    w += 1
+            if w < hi - lo:
+                r_pos = r_pos[:w]
+                r_vel = r_vel[:w]
+                r_sig = r_sig[:w]
+                r_idx = r_idx[:w]
         N = r_idx.shape[0]
         prev = 0
         prev_owner = -1
@@ -424,15 +442,15 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
                     if r_idx[q] == key:
                         prev_owner = q
                         break
-        res = dgc_decide(state, px, py, po, prc, r_pos, r_vel, r_sig, cfg, prev, prev_owner, no_cov)
+        res = _decide(state, px, py, po, prc, r_pos, r_vel, r_sig, cfg, prev, prev_owner, no_cov, no_vert, no_own)
         if treated and res[1] == RESOLVING and 0 <= res[3] < N:
-            q = kept[res[3]]
-            theirs = reciprocal_side(res[1], res[2], code[q], r_idx[res[3]], r_stamp[i], r_slot[i], m_stamp,
+            theirs = reciprocal_side(res[1], res[2], code[res[3]], r_idx[res[3]], r_stamp[i], r_slot[i], m_stamp,
                                      m_resolving, m_side, m_defining, rank, rank[i], i)
             if theirs != 0:  # the reciprocal rule (DGCCoop._forced): the stand-on vehicle's side, kept
                 forced = cfg.copy()
                 forced[CFG_HYST] = a[C_HYST_FORCED]
-                res = dgc_decide(state, px, py, po, prc, r_pos, r_vel, r_sig, forced, theirs, res[3], no_cov)
+                res = _decide(state, px, py, po, prc, r_pos, r_vel, r_sig, forced, theirs, res[3], no_cov, no_vert,
+                              no_own)
         if sees[i] == SEES_ALL:
             cand += N
             for q in range(N):
@@ -903,6 +921,22 @@ class FleetStepper:
             pk.poly_c, self._history(0), self._net, self._irng, self._dep)
         self.wall_time += _time.perf_counter() - t0
         self.k += 1
+        return self
+
+    def advance(self, k: int):
+        """Fly in one compiled call (no record) until step ``k``, the end condition or the time limit."""
+        pk = self._pk
+        P = pk.P.copy()
+        P[P_STEPS] = min(int(k), pk.steps_max)
+        t0 = _time.perf_counter()
+        self.k, self._keys, self._noise, self._last = _run(
+            self.k, pk.mode, P, self.pos, self.heading, pk.speed, self.vel, pk.goal, self.active,
+            pk.must_arrive, pk.law, pk.sees, pk.observer, pk.obs_row, pk.cfgs, pk.commit, self.prev_side,
+            self.prev_key, self.arrived_at, self.decisions, self.u, self.A, pk.poly_x, pk.poly_y, pk.poly_off,
+            pk.poly_rc, self._e_pos, self._e_vel, self._S, self._Sv, self._keys, self._noise, self._last,
+            self.own_dobs, self.own_dveh, self.rng, self.aux, pk.poly_c, self._history(0), self._net, self._irng,
+            self._dep)
+        self.wall_time += _time.perf_counter() - t0
         return self
 
     def run(self, *, record=False, record_every=1, progress=None) -> SimResult:

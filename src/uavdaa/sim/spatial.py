@@ -73,11 +73,12 @@ def grid_build(x, y, mask, h):
 
 
 @numba.njit(cache=True)
-def _find_cell(cell_keys, key):
-    c = np.searchsorted(cell_keys, key)
-    if c < cell_keys.shape[0] and cell_keys[c] == key:
-        return c
-    return -1
+def _scan_to(cell_keys, c, key):
+    """From index ``c`` on, the first index of the sorted ``cell_keys`` whose key is at least ``key``."""
+    n = cell_keys.shape[0]
+    while c < n and cell_keys[c] < key:
+        c += 1
+    return c
 
 
 @numba.njit(cache=True)
@@ -103,9 +104,11 @@ def grid_neighbours(qx, qy, qmask, x, y, mask, radius, exclude_same):
         cx = _cell(px, radius)
         cy = _cell(py, radius)
         for dx in range(-1, 2):
+            c = np.searchsorted(cell_keys, _key(cx + dx, cy - 1))  # a column's three cells have consecutive keys
             for dy in range(-1, 2):
-                c = _find_cell(cell_keys, _key(cx + dx, cy + dy))
-                if c < 0:
+                key = _key(cx + dx, cy + dy)
+                c = _scan_to(cell_keys, c, key)
+                if c >= cell_keys.shape[0] or cell_keys[c] != key:
                     continue
                 for q in range(cell_start[c], cell_start[c + 1]):
                     j = members[q]
@@ -120,8 +123,13 @@ def grid_neighbours(qx, qy, qmask, x, y, mask, radius, exclude_same):
                         buf[m] = j
                         m += 1
         s = indptr[i]
-        if m - s > 1:
-            buf[s:m] = np.sort(buf[s:m])
+        for q in range(s + 1, m):  # sort the row in place (insertion sort: rows are short, indices distinct)
+            v = buf[q]
+            r = q
+            while r > s and buf[r - 1] > v:
+                buf[r] = buf[r - 1]
+                r -= 1
+            buf[r] = v
     indptr[nq] = m
     return indptr, buf[:m].copy()
 
@@ -140,9 +148,11 @@ def grid_min_pair(x, y, mask, h):
         cx = _cell(px, h)
         cy = _cell(py, h)
         for dx in range(-1, 2):
+            c = np.searchsorted(cell_keys, _key(cx + dx, cy - 1))  # a column's three cells have consecutive keys
             for dy in range(-1, 2):
-                c = _find_cell(cell_keys, _key(cx + dx, cy + dy))
-                if c < 0:
+                key = _key(cx + dx, cy + dy)
+                c = _scan_to(cell_keys, c, key)
+                if c >= cell_keys.shape[0] or cell_keys[c] != key:
                     continue
                 for q in range(cell_start[c], cell_start[c + 1]):
                     j = members[q]
@@ -161,14 +171,20 @@ def grid_min_pair_below(x, y, mask, h, upper):
 
     Exact whenever the answer is below ``upper``; inf when no pair is closer than ``upper``
     (pass the running minimum of a campaign: a step whose closest pair is farther cannot lower it).
+    The search starts at cells of ``min(h, max(upper, h / 1000))``.
     Fewer than two points give inf.
     """
     cnt = 0
     for i in range(mask.shape[0]):
         if mask[i]:
             cnt += 1
-    if cnt < 2:
+    if cnt < 2 or not (upper > 0.0):
         return np.inf
+    if upper < h:
+        # only a pair closer than ``upper`` counts: cells at least that wide find every such pair, and
+        # the closest of them is the same pair at the same distance (cells of ``h`` visit more pairs);
+        # not below h / 1000, so that cell indices stay far inside the keys' range
+        h = max(upper, 1e-3 * h)
     while True:
         d = grid_min_pair(x, y, mask, h)
         if d < np.inf:
