@@ -16,7 +16,7 @@ def add_arguments(p):
     g.add_argument("--no-bluesky", dest="bluesky", action="store_false", help="skip the BlueSky comparison")
     p.add_argument("--only", metavar="GROUPS",
                    help="comma-separated groups: pc, decision, intruders, fleet-10, fleet-100, fleet-1000, "
-                        "fleet-10000, campaign, campaign-engine, bluesky, jsbsim")
+                        "fleet-10000, fleet-congested, campaign, campaign-engine, bluesky, jsbsim")
     from uavdaa.cli.progress import add_quiet
 
     add_quiet(p)

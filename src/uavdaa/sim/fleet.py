@@ -56,9 +56,9 @@ from uavdaa.guidance.dgc import (
     CFG_SIZE,
     CLEAR,
     RESOLVING,
+    dgc_decide_3d,
     packed_recognised,
 )
-from uavdaa.guidance._kernel import _decide  # `dgc_decide` (2-D) without its two allocations per call
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
 from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
 from uavdaa.guidance.pso import pso_follow_rate
@@ -343,7 +343,8 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
     m = nb_pos.shape[0]
     nb_sig = np.full(m, sig_iso)
     no_cov = np.empty((0, 2, 2))  # the fleet has no Kalman filter: the kernel uses the isotropic sigmas
-    no_vert = np.empty((0, 3))  # 2-D: `dgc_decide` is `_decide` with these
+    no_vert = np.empty((0, 3))  # no vertical: `dgc_decide_3d` with these is `dgc_decide`, without its two
+    # allocations per call
     no_own = np.empty(4)
     no_code = np.empty(0, dtype=np.int64)
     state = np.empty(6)
@@ -442,15 +443,16 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
                     if r_idx[q] == key:
                         prev_owner = q
                         break
-        res = _decide(state, px, py, po, prc, r_pos, r_vel, r_sig, cfg, prev, prev_owner, no_cov, no_vert, no_own)
+        res = dgc_decide_3d(state, px, py, po, prc, r_pos, r_vel, r_sig, cfg, prev, prev_owner, no_cov, no_vert,
+                            no_own)
         if treated and res[1] == RESOLVING and 0 <= res[3] < N:
             theirs = reciprocal_side(res[1], res[2], code[res[3]], r_idx[res[3]], r_stamp[i], r_slot[i], m_stamp,
                                      m_resolving, m_side, m_defining, rank, rank[i], i)
             if theirs != 0:  # the reciprocal rule (DGCCoop._forced): the stand-on vehicle's side, kept
                 forced = cfg.copy()
                 forced[CFG_HYST] = a[C_HYST_FORCED]
-                res = _decide(state, px, py, po, prc, r_pos, r_vel, r_sig, forced, theirs, res[3], no_cov, no_vert,
-                              no_own)
+                res = dgc_decide_3d(state, px, py, po, prc, r_pos, r_vel, r_sig, forced, theirs, res[3], no_cov,
+                                    no_vert, no_own)
         if sees[i] == SEES_ALL:
             cand += N
             for q in range(N):
