@@ -31,12 +31,15 @@ def profile_flight(law, n, every):
     print(f"ring({n}) on {law}: {st.n} UAVs, sensing {st.sensing}")
     print("steps            CPU ms/step  candidates/UAV  recognised/UAV  resolving  active")
     rows = []
+    cpu = 0.0
     while not st.done:
         c0 = time.process_time()
         st.step()
+        c = time.process_time() - c0
+        cpu += c
         q = st.last_step_stats
         act = max(1, int(st.active.sum()))
-        rows.append((time.process_time() - c0, q["candidates"] / act, q["recognised"] / act,
+        rows.append((c, q["candidates"] / act, q["recognised"] / act,
                      int(np.count_nonzero(st.prev_side)), act))
         if len(rows) == every or st.done:
             a = np.array(rows, dtype=float).mean(axis=0)
@@ -44,8 +47,8 @@ def profile_flight(law, n, every):
                   f"{a[4]:6.0f}", flush=True)
             rows = []
     m = st.metrics()
-    print(f"{st.k} steps, CPU {1e3 * st.wall_time / st.k:.2f} ms per step (wall time of the compiled steps), "
-          f"fleet minimum {m['fleet_min_separation_vehicles_m']:.2f} m, all arrived: {m['fleet_arrived']}")
+    print(f"{st.k} steps, {cpu:.1f} s of CPU, {1e3 * cpu / st.k:.2f} ms per step (wall time "
+          f"{1e3 * st.wall_time / st.k:.2f} ms), fleet minimum {m['fleet_min_separation_vehicles_m']:.3f} m, all arrived: {m['fleet_arrived']}")
 
 
 if __name__ == "__main__":
