@@ -24,18 +24,33 @@ def swept(t, r_max, accel):
     return np.where(t <= T, 0.5 * accel * t * t, 0.5 * r_max * T + r_max * (t - T))
 
 
-def own_path(phi, V, r_max, delta, horizon, accel=None):
+def swept_from(t, r_max, accel, w0):
+    """Heading turned (rad) after t s when the rate min(w0 + accel t, r_max) starts at w0 (rad/s, < 0:
+    the other way): the integral of that rate, by its own closed form."""
+    T = (r_max - w0) / accel
+    return np.where(t <= T, w0 * t + 0.5 * accel * t * t, w0 * T + 0.5 * accel * T * T + r_max * (t - T))
+
+
+def own_path(phi, V, r_max, delta, horizon, accel=None, r0=0.0):
     """Own positions (relative to the start) and times: turn by delta at r_max (its rate ramped at
-    ``accel`` first), then straight.
+    ``accel`` first, from the current turn rate ``r0``, rad/s > 0 left), then straight.
 
     Integrated step by step with the heading at the middle of each step (independent of the closed
-    form and the quadrature of the kernel)."""
-    T = 0.0 if accel is None else r_max / accel
-    t1 = abs(delta) / r_max + 0.5 * T  # an upper bound of the turn's time
+    form and the quadrature of the kernel). From a turn the other way the heading first swings away;
+    the turn ends when the heading first reaches phi + delta (delta = 0: the straight at once)."""
+    T = 0.0 if accel is None else 2.0 * r_max / accel
+    t1 = abs(delta) / r_max + T + 1.0  # an upper bound of the turn's time
     n = int(math.ceil((t1 + horizon) / DT))
     t = np.arange(n + 1) * DT
     mid = t[:-1] + 0.5 * DT
-    head = phi + np.sign(delta) * np.minimum(swept(mid, r_max, accel), abs(delta))
+    s = 1.0 if delta > 0.0 else -1.0
+    if r0 != 0.0 and delta != 0.0:
+        w0 = float(np.clip(s * r0, -r_max, r_max))
+        g = swept_from(mid, r_max, accel, w0)
+        reached = np.maximum.accumulate(g >= abs(delta))
+        head = np.where(reached, phi + delta, phi + s * g)
+    else:
+        head = phi + np.sign(delta) * np.minimum(swept(mid, r_max, accel), abs(delta))
     # the heading at each step's middle, held once turned (the step that holds it errs by under V r_max DT^2, 1 cm)
     pos = np.zeros((n + 1, 2))
     pos[1:, 0] = np.cumsum(V * DT * np.cos(head))
@@ -43,13 +58,16 @@ def own_path(phi, V, r_max, delta, horizon, accel=None):
     return t, pos
 
 
-def kernel_arcs(is_poly, r, v, Rb, p, xs, ys, V, phi, r_max, accel=None):
+def kernel_arcs(is_poly, r, v, Rb, p, xs, ys, V, phi, r_max, accel=None, r0=0.0):
     out_s, out_l = np.empty(4), np.empty(4)
     if accel is None:
         k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l)
-    else:
+    elif r0 == 0.0:
         k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l,
                            accel)
+    else:
+        k = kinematic_band(is_poly, r[0], r[1], v[0], v[1], Rb, p[0], p[1], xs, ys, V, phi, r_max, out_s, out_l,
+                           accel, r0)
     return [(out_s[q], out_s[q] + out_l[q]) for q in range(k)]
 
 
@@ -57,11 +75,18 @@ def blocked(arcs, th):
     return any(arc_contains((a, b), th) for a, b in arcs)
 
 
-@pytest.mark.parametrize("roll_in", [False, True])
+def turn_rate_now(rng, roll_in, r_max):
+    """The own current turn rate of a case: 0 (wings level) but for ``roll_in`` "turning", where it is
+    up to the limit either way (a turn the kinematic path must reverse or continue)."""
+    return rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 1.0) * r_max if roll_in == "turning" else 0.0
+
+
+@pytest.mark.parametrize("roll_in", [False, True, "turning"])
 @settings(max_examples=60)
 @given(st.integers(0, 2**32 - 1))
 def test_intruder_kinematic_band_matches_the_sampled_path(roll_in, seed):
-    """With ``roll_in`` the turn's rate ramps first (turn_accel_limit: r_max reached in 0.5 to 6 s)."""
+    """With ``roll_in`` the turn's rate ramps first (turn_accel_limit: r_max reached in 0.5 to 6 s);
+    "turning": from a current turn rate, the ramp of a reversal first passing through zero."""
     rng = np.random.default_rng(seed)
     Rb = rng.uniform(30, 160)
     R = rng.uniform(Rb + 10, 12 * Rb)
@@ -74,11 +99,12 @@ def test_intruder_kinematic_band_matches_the_sampled_path(roll_in, seed):
     r_max = rng.uniform(0.05, 0.5)
     phi = rng.uniform(-math.pi, math.pi)
     accel = r_max / rng.uniform(0.5, 6.0) if roll_in else None
-    arcs = kernel_arcs(False, r, v, Rb, (0.0, 0.0), np.empty(0), np.empty(0), V, phi, r_max, accel)
+    r0 = turn_rate_now(rng, roll_in, r_max)
+    arcs = kernel_arcs(False, r, v, Rb, (0.0, 0.0), np.empty(0), np.empty(0), V, phi, r_max, accel, r0)
     horizon = 400.0
     judged = 0
     for delta in np.concatenate([rng.uniform(-math.pi, math.pi, 20), [0.0]]):
-        t, pos = own_path(phi, V, r_max, delta, horizon, accel)
+        t, pos = own_path(phi, V, r_max, delta, horizon, accel, r0)
         d = np.hypot(r[0] + v[0] * t - pos[:, 0], r[1] + v[1] * t - pos[:, 1])
         k = int(np.argmin(d))
         if abs(d[k] - Rb) < TOL or k == len(d) - 1:
@@ -88,7 +114,7 @@ def test_intruder_kinematic_band_matches_the_sampled_path(roll_in, seed):
     assert judged >= 10
 
 
-@pytest.mark.parametrize("roll_in", [False, True])
+@pytest.mark.parametrize("roll_in", [False, True, "turning"])
 @settings(max_examples=40)
 @given(st.integers(0, 2**32 - 1))
 def test_zone_kinematic_band_matches_the_sampled_path(roll_in, seed):
@@ -108,10 +134,11 @@ def test_zone_kinematic_band_matches_the_sampled_path(roll_in, seed):
     phi = rng.uniform(-math.pi, math.pi)
     xs, ys = np.ascontiguousarray(verts[:, 0]), np.ascontiguousarray(verts[:, 1])
     accel = r_max / rng.uniform(0.5, 6.0) if roll_in else None
-    arcs = kernel_arcs(True, (0.0, 0.0), (0.0, 0.0), R0, p, xs, ys, V, phi, r_max, accel)
+    r0 = turn_rate_now(rng, roll_in, r_max)
+    arcs = kernel_arcs(True, (0.0, 0.0), (0.0, 0.0), R0, p, xs, ys, V, phi, r_max, accel, r0)
     judged = 0
     for delta in np.concatenate([rng.uniform(-math.pi, math.pi, 16), [0.0]]):
-        t, pos = own_path(phi, V, r_max, delta, 0.0, accel)  # the turn, then the straight as a ray
+        t, pos = own_path(phi, V, r_max, delta, 0.0, accel, r0)  # the turn, then the straight as a ray
         pts_ = shapely.points(p[0] + pos[:, 0], p[1] + pos[:, 1])
         d_turn = shapely.distance(pts_, poly).min()
         end = p + pos[-1]
@@ -165,11 +192,12 @@ def test_the_option_is_checked():
         DGC(kinematic_bands=True, h0=30.0)
 
 
-@pytest.mark.parametrize("roll_time", [None, 3.3])
-def test_dgc_aims_at_a_heading_its_limit_reaches(roll_time):
+@pytest.mark.parametrize("roll_time, r0", [(None, None), (3.3, None), (3.3, -0.1), (3.3, 0.12)])
+def test_dgc_aims_at_a_heading_its_limit_reaches(roll_time, r0):
     """A resolving decision's target is outside the kinematic band: the turn at r_max to it (with
-    ``roll_time`` its rate ramped to r_max over that many seconds first, DGC's turn_accel_limit) and
-    the straight after it keep the band radius from the intruder (the sampled path of the oracle)."""
+    ``roll_time`` its rate ramped to r_max over that many seconds first, DGC's turn_accel_limit, from
+    the own turn rate ``r0``, OwnState.turn_rate) and the straight after it keep the band radius from
+    the intruder (the sampled path of the oracle)."""
     from uavdaa import DGC
     from uavdaa.guidance.base import OwnState, Perception
     r_max, V = 0.135, 42.0
@@ -184,7 +212,8 @@ def test_dgc_aims_at_a_heading_its_limit_reaches(roll_time):
         R = rng.uniform(500, 850)
         q = np.array([R * math.cos(b), R * math.sin(b)])
         v = -42.0 * np.array([math.cos(b + rng.uniform(-0.5, 0.5)), math.sin(b + rng.uniform(-0.5, 0.5))])
-        own = OwnState(position=np.zeros(2), heading=0.0, speed=V, goal=np.array([3000.0, 0.0]), time=0.0)
+        own = OwnState(position=np.zeros(2), heading=0.0, speed=V, goal=np.array([3000.0, 0.0]), time=0.0,
+                       turn_rate=r0)
         world = Perception(intruder_positions=q[None, :], intruder_velocities=v[None, :],
                            intruder_sigma=np.zeros(1), intruder_ids=("b",))
         cmd = law.command(own, world)
@@ -193,12 +222,12 @@ def test_dgc_aims_at_a_heading_its_limit_reaches(roll_time):
             continue
         Rb = rec.protected_radius[0]
         delta = rec.psi_d
-        t, pos = own_path(0.0, V, r_max, delta, 300.0, accel)
+        t, pos = own_path(0.0, V, r_max, delta, 300.0, accel, r0 or 0.0)
         d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
         assert d.min() >= Rb - TOL, (rec, d.min(), Rb)
         checked += 1
         irec = inst.command(own, world).record  # the paper's bands: the edge of the band as it is now
-        t, pos = own_path(0.0, V, r_max, irec.psi_d, 300.0, accel)
+        t, pos = own_path(0.0, V, r_max, irec.psi_d, 300.0, accel, r0 or 0.0)
         d = np.hypot(q[0] + v[0] * t - pos[:, 0], q[1] + v[1] * t - pos[:, 1])
         inst_short += d.min() < Rb - TOL
     assert checked >= 6

@@ -211,3 +211,28 @@ def test_kinematic_bands_and_lead_fly_alike(over):
         np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
     plain = simulate(sc, engine="step", seed=4)
     assert not np.array_equal(plain.commands, e.commands)  # the options change the flight
+
+
+def test_the_roll_in_starts_from_the_turn_rate_on_both_engines(monkeypatch):
+    """DGC's roll-in ramps the kinematic path from the own turn rate (OwnState.turn_rate): the step
+    loop gives the last heading rate flown, the fleet stepper its last command; both fly alike, and
+    the flight differs from one whose law is not told the rate (the ramp from wings level)."""
+    from dataclasses import replace
+
+    from uavdaa.sim.engine import Simulation
+    d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {
+        "time_limit": 80.0, "turn_rate_limit": 0.2, "sensor": {"sigma": 20.0}},
+        "obstacles": [{"name": "z", "vertices": _box(60, -40, 90, 70, 0.4)}],
+        "vehicles": [{"id": "own", "start": [-400, 0], "goal": [400, 10], "speed": 14.0},
+                     {"id": "b", "start": [300, -300], "goal": [-300, 300], "speed": 14.0},
+                     {"id": "c", "start": [350, 60], "goal": [-350, 0], "speed": 14.0}]}
+    sc = scenario_from_dict(d)
+    kw = dict(seed=4, law_overrides={"kinematic_bands": True, "turn_accel_limit": 0.04, "lead_time": 2.0})
+    e = simulate(sc, engine="step", **kw)
+    f = simulate_fleet(sc, record=True, **kw)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    own_state = Simulation._own_state
+    monkeypatch.setattr(Simulation, "_own_state", lambda self, i: replace(own_state(self, i), turn_rate=None))
+    level = simulate(sc, engine="step", **kw)
+    assert not np.array_equal(level.commands, e.commands)

@@ -104,6 +104,12 @@ class Flight:
                 self._measure(i, pos, heading, speed, vel)
 
 
+    def measured_turn_rates(self, rates):
+        """Replace the JSBSim vehicles' entries of ``rates`` (rad/s, > 0 left) by their measured yaw rate."""
+        for i, ac in self.aircraft.items():
+            rates[i] = ac.turn_rate()
+
+
 def make_flight(scenario, pos, heading, speed, vel, seed=0):
     """A `Flight` when the scenario needs one (`has_flight`), else None (the engines' own arc step)."""
     if not has_flight(scenario):

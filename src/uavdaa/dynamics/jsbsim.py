@@ -207,6 +207,10 @@ class JSBSimAircraft:
         vn = n["velocities/v-north-fps"].get_double_value() * FT
         return np.array([float(x), float(y)]), np.array([ve, vn]), math.atan2(vn, ve), math.hypot(ve, vn)
 
+    def turn_rate(self) -> float:
+        """The measured yaw rate (rad/s, counter-clockwise positive: ENU), the turn rate the law is given."""
+        return -float(self.fdm["velocities/psidot-rad_sec"])
+
     def telemetry(self) -> dict:
         """Altitude (m), true airspeed (m/s), bank and its command (rad), sideslip (rad), yaw (rad, ENU)."""
         f = self.fdm

@@ -439,11 +439,12 @@ def _turn_offset(V, phi, r, t):
 
 
 @numba.njit(cache=True)
-def _ramp_integral(V, phi, s, a, t0, t1):
-    """Displacement (m) over [t0, t1] (0 <= t0 <= t1 within the ramp) of the heading phi + s a t^2 / 2."""
+def _ramp_integral(V, phi, s, a, t0, t1, w0=0.0):
+    """Displacement (m) over [t0, t1] (0 <= t0 <= t1 within the ramp) of the heading
+    phi + s (w0 t + a t^2 / 2): the ramp from the rate s w0 (w0 = 0: wings level)."""
     if t1 <= t0:
         return 0.0, 0.0
-    n = max(1, int(math.ceil(0.5 * a * (t1 * t1 - t0 * t0) / KIN_RAMP_PANEL)))
+    n = max(1, int(math.ceil((abs(w0) * (t1 - t0) + 0.5 * a * (t1 * t1 - t0 * t0)) / KIN_RAMP_PANEL)))
     h = (t1 - t0) / n
     dx = 0.0
     dy = 0.0
@@ -451,49 +452,88 @@ def _ramp_integral(V, phi, s, a, t0, t1):
         c = t0 + (j + 0.5) * h
         for q in range(4):
             u = c + 0.5 * h * _GL_X[q]
-            th = phi + s * 0.5 * a * u * u
+            th = phi + s * (w0 * u + 0.5 * a * u * u)
             dx += _GL_W[q] * math.cos(th)
             dy += _GL_W[q] * math.sin(th)
     return 0.5 * h * V * dx, 0.5 * h * V * dy
 
 
 @numba.njit(cache=True)
-def _kin_time(D, r_max, a):
-    """Time (s) the turn that ramps its rate at ``a`` (rad/s^2; 0: at once) to ``r_max`` takes to turn by D >= 0 rad."""
-    if not (a > 0.0):
-        return D / r_max
-    T = r_max / a
-    if D <= 0.5 * r_max * T:
-        return math.sqrt(2.0 * D / a)
-    return D / r_max + 0.5 * T
+def _kin_w0(r, r0, w):
+    """The current turn rate ``r0`` (rad/s, > 0 left) along the turn of sign ``r``, clipped to [-w, w]."""
+    w0 = r0 if r > 0.0 else -r0
+    return min(max(w0, -w), w)
 
 
 @numba.njit(cache=True)
-def _ramped_offset(V, phi, r, a, t):
+def _kin_time(D, r_max, a, w0=0.0):
+    """Time (s) the turn that ramps its rate at ``a`` (rad/s^2; 0: at once) from ``w0`` (rad/s along
+    the turn, in [-r_max, r_max]; < 0 turning the other way) to ``r_max`` takes to turn by D >= 0 rad.
+
+    From w0 < 0 the heading first swings the other way and comes back: the later root. D = 0 is
+    the straight at once (0 s), as for the turn at once."""
+    if not (a > 0.0):
+        return D / r_max
+    if w0 == 0.0:
+        T = r_max / a
+        if D <= 0.5 * r_max * T:
+            return math.sqrt(2.0 * D / a)
+        return D / r_max + 0.5 * T
+    if D <= 0.0:
+        return 0.0
+    T = (r_max - w0) / a
+    gT = w0 * T + 0.5 * a * T * T
+    if D <= gT:
+        return (math.sqrt(w0 * w0 + 2.0 * a * D) - w0) / a
+    return T + (D - gT) / r_max
+
+
+@numba.njit(cache=True)
+def _ramped_offset(V, phi, r, a, t, r0=0.0):
     """Displacement (m) after ``t`` s of the turn towards the sign of ``r`` (|r| = r_max) whose rate
-    ramps from 0 at ``a`` rad/s^2 to r_max (the roll-in), then holds it; `_turn_offset` for a = 0."""
+    ramps from the current rate ``r0`` (rad/s, > 0 left; 0 wings level) at ``a`` rad/s^2 to r_max
+    (the roll-in), then holds it; `_turn_offset` for a = 0."""
     if not (a > 0.0):
         return _turn_offset(V, phi, r, t)
     s = 1.0 if r > 0.0 else -1.0
     w = abs(r)
-    T = w / a
+    w0 = _kin_w0(r, r0, w)
+    if w0 == 0.0:
+        T = w / a
+        if t <= T:
+            return _ramp_integral(V, phi, s, a, 0.0, t)
+        ex, ey = _ramp_integral(V, phi, s, a, 0.0, T)
+        fx, fy = _turn_offset(V, phi + s * 0.5 * w * T, r, t - T)
+        return ex + fx, ey + fy
+    T = (w - w0) / a
     if t <= T:
-        return _ramp_integral(V, phi, s, a, 0.0, t)
-    ex, ey = _ramp_integral(V, phi, s, a, 0.0, T)
-    fx, fy = _turn_offset(V, phi + s * 0.5 * w * T, r, t - T)
+        return _ramp_integral(V, phi, s, a, 0.0, t, w0)
+    ex, ey = _ramp_integral(V, phi, s, a, 0.0, T, w0)
+    fx, fy = _turn_offset(V, phi + s * (w0 * T + 0.5 * a * T * T), r, t - T)
     return ex + fx, ey + fy
 
 
 @numba.njit(cache=True)
-def _ramped_heading(phi, r, a, t):
+def _ramped_heading(phi, r, a, t, r0=0.0):
     """Heading (rad) after ``t`` s of the ramped turn of `_ramped_offset`."""
     if not (a > 0.0):
         return phi + r * t
     s = 1.0 if r > 0.0 else -1.0
-    T = abs(r) / a
+    w = abs(r)
+    w0 = _kin_w0(r, r0, w)
+    T = (w - w0) / a
     if t <= T:
-        return phi + s * 0.5 * a * t * t
-    return phi + s * 0.5 * abs(r) * T + r * (t - T)
+        return phi + s * (w0 * t + 0.5 * a * t * t)
+    return phi + s * (w0 * T + 0.5 * a * T * T) + r * (t - T)
+
+
+@numba.njit(cache=True)
+def _kin_swing(D, w, a, w0):
+    """(samples, duration s) of the swing the other way that a turn by D > 0 from the rate w0 < 0
+    makes before its heading comes back (none: (0, 0.0)): sampled every `KIN_TURN_STEP` of heading."""
+    if not (a > 0.0) or not (w0 < 0.0) or not (D > 0.0):
+        return 0, 0.0
+    return max(1, int(math.ceil(w0 * w0 / a / KIN_TURN_STEP))), -2.0 * w0 / a
 
 
 @numba.njit(cache=True)
@@ -512,22 +552,30 @@ def _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t):
 
 
 @numba.njit(cache=True)
-def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r, a=0.0):
+def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r, a=0.0, r0=0.0):
     """First time (s) at which the turn at the signed rate ``r`` through pi loses separation (inf: never);
-    with ``a`` > 0 the turn's rate ramps from 0 at ``a`` (rad/s^2) to |r| first (`_ramped_offset`)."""
+    with ``a`` > 0 the turn's rate ramps from the current rate ``r0`` at ``a`` (rad/s^2) to |r| first
+    (`_ramped_offset`), its swing the other way (from a rate of the other sign) sampled too."""
     w = abs(r)
     n = int(math.ceil(math.pi / KIN_TURN_STEP))
     h = math.pi / n / w
+    w0 = _kin_w0(r, r0, w) if a > 0.0 else 0.0
+    nz, tz = _kin_swing(math.pi, w, a, w0)
     t_prev = 0.0
-    for k in range(1, n + 1):
-        t = k * h if not (a > 0.0) else _kin_time(k * math.pi / n, w, a)
-        dx, dy = _ramped_offset(V, phi, r, a, t)
+    for k in range(1, nz + n + 1):
+        if not (a > 0.0):
+            t = k * h
+        elif k <= nz:
+            t = tz * k / nz
+        else:
+            t = _kin_time((k - nz) * math.pi / n, w, a, w0)
+        dx, dy = _ramped_offset(V, phi, r, a, t, r0)
         if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, t) < 0.0:
             lo = t - h if not (a > 0.0) else t_prev
             hi = t
             for _ in range(KIN_REFINE):
                 mid = 0.5 * (lo + hi)
-                dx, dy = _ramped_offset(V, phi, r, a, mid)
+                dx, dy = _ramped_offset(V, phi, r, a, mid, r0)
                 if _kin_separation(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, dx, dy, mid) < 0.0:
                     hi = mid
                 else:
@@ -538,15 +586,22 @@ def _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r, a=0
 
 
 @numba.njit(cache=True)
-def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a=0.0):
+def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a=0.0,
+                 r0=0.0):
     """Whether the heading phi + delta is blocked: the turn of ``delta`` (rad, > 0 left) at ``r_max``
     (its rate ramped from 0 at ``a`` rad/s^2 first when ``a`` > 0) loses separation (its first loss
     ``t_left``/``t_right``), or the straight after it does (an intruder's closest approach; a zone's
-    band of eqs. 7-8 from the turned position)."""
-    t1 = _kin_time(abs(delta), r_max, a)
+    band of eqs. 7-8 from the turned position). ``r0``: the current turn rate the ramp starts from."""
+    if r0 == 0.0:
+        t1 = _kin_time(abs(delta), r_max, a)
+    else:
+        t1 = _kin_time(abs(delta), r_max, a, _kin_w0(1.0 if delta > 0.0 else -1.0, r0, r_max) if a > 0.0 else 0.0)
     if t1 >= (t_left if delta > 0.0 else t_right):
         return True
-    dx, dy = _ramped_offset(V, phi, math.copysign(r_max, delta), a, t1)
+    if r0 == 0.0:
+        dx, dy = _ramped_offset(V, phi, math.copysign(r_max, delta), a, t1)
+    else:
+        dx, dy = _ramped_offset(V, phi, r_max if delta > 0.0 else -r_max, a, t1, r0)
     th = phi + delta
     if is_poly:
         start, length, _, _, _, inside = polygon_band(px + dx, py + dy, xs, ys, Rb)
@@ -556,7 +611,8 @@ def _kin_blocked(is_poly, delta, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r
 
 
 @numba.njit(cache=True)
-def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, out_s, out_l, a_kin=0.0):
+def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, out_s, out_l, a_kin=0.0,
+                   r0_kin=0.0):
     """Own headings blocked for a vehicle that turns at most at ``r_max`` (rad/s): the kinematic band.
 
     Heading phi + delta (delta in [-pi, pi], > 0 left) is blocked when the path that turns at r_max
@@ -569,24 +625,30 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
     bisected to `KIN_STEP` / 2^`KIN_REFINE`, the turn every `KIN_TURN_STEP`: a blocked piece
     narrower than the step may be missed. Writes up to `KIN_MAX_ARCS` arcs (start, length) and
     returns the count. ``a_kin`` > 0 (rad/s^2): the roll-in, the turn's rate ramps from 0 at a_kin to
-    r_max before it holds r_max (`_ramped_offset`); 0 the turn at r_max at once.
+    r_max before it holds r_max (`_ramped_offset`); 0 the turn at r_max at once. ``r0_kin`` (rad/s,
+    > 0 left; read with a_kin > 0): the vehicle's current turn rate, from which the ramp starts (0:
+    wings level); from a rate of the other sign the ramp first passes through zero (a reversal).
     """
+    if not (a_kin > 0.0):
+        r0_kin = 0.0
     if not (V > 0.0) or not (r_max > 0.0):
         return 0
-    t_left = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, a_kin)
-    t_right = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, -r_max, a_kin)
+    t_left = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, a_kin, r0_kin)
+    t_right = _kin_first_los(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, -r_max, a_kin, r0_kin)
     m = int(round(TWO_PI / KIN_STEP))
     h = TWO_PI / m
     rs = np.empty(m + 2)
     re = np.empty(m + 2)
     nr = 0
-    prev = _kin_blocked(is_poly, -math.pi, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin)
+    prev = _kin_blocked(is_poly, -math.pi, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin,
+                        r0_kin)
     start = -math.pi
     for k in range(1, m + 1):
         d = -math.pi + k * h
         if k == m:
             d = math.pi
-        b = _kin_blocked(is_poly, d, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin)
+        b = _kin_blocked(is_poly, d, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left, t_right, a_kin,
+                         r0_kin)
         if b == prev:
             continue
         lo = d - h
@@ -594,7 +656,7 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
         for _ in range(KIN_REFINE):
             mid = 0.5 * (lo + hi)
             if _kin_blocked(is_poly, mid, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max, t_left,
-                            t_right, a_kin) == prev:
+                            t_right, a_kin, r0_kin) == prev:
                 lo = mid
             else:
                 hi = mid
@@ -638,19 +700,26 @@ def kinematic_band(is_poly, rx, ry, vix, viy, Rb, px, py, xs, ys, V, phi, r_max,
 
 
 @numba.njit(cache=True)
-def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end, a=0.0):
+def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end, a=0.0, r0=0.0):
     """Least distance (m) to the intruder over [0, t_end] along the turn of delta at r_max (ramped at
-    ``a`` rad/s^2 first when ``a`` > 0) then the straight."""
-    t1 = min(_kin_time(abs(delta), r_max, a), t_end)
-    r = math.copysign(r_max, delta)
+    ``a`` rad/s^2 from the current rate ``r0`` first when ``a`` > 0) then the straight."""
+    r = math.copysign(r_max, delta) if r0 == 0.0 else (r_max if delta > 0.0 else -r_max)
+    w0 = _kin_w0(r, r0, r_max) if a > 0.0 else 0.0
+    t1 = min(_kin_time(abs(delta), r_max, a, w0), t_end)
     n = int(math.ceil(abs(delta) / KIN_TURN_STEP))
+    nz, tz = _kin_swing(abs(delta), r_max, a, w0)
     best = math.hypot(rx, ry)
-    for k in range(1, n + 1):
-        t = t1 * k / n if not (a > 0.0) else min(_kin_time(abs(delta) * k / n, r_max, a), t1)
-        dx, dy = _ramped_offset(V, phi, r, a, t)
+    for k in range(1, nz + n + 1):
+        if not (a > 0.0):
+            t = t1 * k / n
+        elif k <= nz:
+            t = min(tz * k / nz, t1)
+        else:
+            t = min(_kin_time(abs(delta) * (k - nz) / n, r_max, a, w0), t1)
+        dx, dy = _ramped_offset(V, phi, r, a, t, r0)
         best = min(best, math.hypot(rx + vix * t - dx, ry + viy * t - dy))
     if t_end > t1:
-        dx, dy = _ramped_offset(V, phi, r, a, t1)
+        dx, dy = _ramped_offset(V, phi, r, a, t1, r0)
         th = phi + delta
         best = min(best, _closest_within(rx + vix * t1 - dx, ry + viy * t1 - dy, vix - V * math.cos(th),
                                          viy - V * math.sin(th), t_end - t1))
@@ -659,7 +728,8 @@ def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end, a=0.0
 
 @numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0, a_kin=0.0):
+                    b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0, a_kin=0.0,
+                    r0_kin=0.0):
     """Bands of the recognised intruders with band radius `yielded_radius` (Rp for ``give`` 0).
 
     Writes from index 0 of b_s/b_l/b_o and the intruders' entries of the per-object arrays; returns
@@ -667,7 +737,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
     inf in 2-D (the paper's band); an empty window (ta > tb) blocks nothing (`intruder_band_window`).
     ``r_kin`` > 0 (rad/s): the 2-D bands are the kinematic bands of that turn-rate limit
     (`kinematic_band`; an intruder within its band radius keeps the instantaneous band), with the
-    roll-in ``a_kin`` (rad/s^2; 0 none).
+    roll-in ``a_kin`` (rad/s^2; 0 none) from the current turn rate ``r0_kin`` (rad/s).
     """
     ux = math.cos(theta_way) * V
     uy = math.sin(theta_way) * V
@@ -695,7 +765,8 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
                 o_inside[i] = False
         elif r_kin > 0.0 and R > Rb:
             no_xy = np.empty(0)  # no polygon: the kinematic band of an intruder
-            k = kinematic_band(False, rx, ry, vix, viy, Rb, px, py, no_xy, no_xy, V, phi, r_kin, tmp_s, tmp_l, a_kin)
+            k = kinematic_band(False, rx, ry, vix, viy, Rb, px, py, no_xy, no_xy, V, phi, r_kin, tmp_s, tmp_l, a_kin,
+                               r0_kin)
         else:
             k = intruder_band(rx, ry, vix, viy, V, Rb, tmp_s, tmp_l)
         for q in range(k):
@@ -713,7 +784,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
                 dmin = _closest_between(rx, ry, vix - ux, viy - uy, ta, t_way) if ta <= t_way else np.inf
             elif r_kin > 0.0 and R > Rb:  # along the turn to the waypoint bearing and the straight after it
                 dmin = _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_kin, wrap_scalar(theta_way - phi),
-                                           max(0.0, R_way - capture_radius) / V, a_kin)
+                                           max(0.0, R_way - capture_radius) / V, a_kin, r0_kin)
             else:
                 dmin = _closest_within(rx, ry, vix - ux, viy - uy, max(0.0, R_way - capture_radius) / V)
             if dmin > Rb:
@@ -729,7 +800,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                   int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
-                  rec_time=0.0, r_kin=0.0, a_kin=0.0):
+                  rec_time=0.0, r_kin=0.0, a_kin=0.0, r0_kin=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -742,7 +813,8 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     when positive, also recognises an intruder beyond ``int_rc`` whose closest horizontal approach
     is at most that far ahead (recognition by time, as DAIDALUS's look-ahead). ``r_kin`` > 0 (rad/s):
     the 2-D bands of the intruders and the zones are the kinematic bands of that turn-rate limit
-    (`kinematic_band`), with the roll-in ``a_kin`` (rad/s^2; 0 none); 0 the instantaneous bands of the paper.
+    (`kinematic_band`), with the roll-in ``a_kin`` (rad/s^2; 0 none) from the own current turn rate
+    ``r0_kin`` (rad/s); 0 the instantaneous bands of the paper.
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
@@ -813,7 +885,8 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         o_Rlo[i] = R
         o_Rhi[i] = R
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, 0.0,
-                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin, a_kin)
+                         b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin, a_kin,
+                         r0_kin)
     nb_int = nb
     for j in range(J):
         xs = poly_x[poly_off[j]:poly_off[j + 1]]
@@ -835,7 +908,8 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         if not inside and R_way + capture_radius < dist - R0:
             continue
         if r_kin > 0.0 and not (inside or dist <= R0):
-            k = kinematic_band(True, 0.0, 0.0, 0.0, 0.0, R0, px, py, xs, ys, V, phi, r_kin, tmp_s, tmp_l, a_kin)
+            k = kinematic_band(True, 0.0, 0.0, 0.0, 0.0, R0, px, py, xs, ys, V, phi, r_kin, tmp_s, tmp_l, a_kin,
+                               r0_kin)
             for q in range(k):
                 b_s[nb] = tmp_s[q]
                 b_l[nb] = tmp_l[q]
@@ -948,7 +1022,7 @@ def _turn_away(px, py, phi, psi, R0, N, o_rec, o_clear, poly_x, poly_y, poly_off
 
 @numba.njit(cache=True)
 def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
-                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin=0.0):
+                 b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin=0.0, r0_kin=0.0):
     """All bands with the intruders' radii given up by ``give`` (the polygons' bands unchanged)."""
     N = int_pos.shape[0]
     n_poly = b_s.shape[0] - nb_int
@@ -957,7 +1031,7 @@ def _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp
     y_o = np.empty(4 * N + n_poly, dtype=np.int64)
     nb = _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
                          y_s, y_l, y_o, o_Rb, o_clear, o_inside, o_ahead, np.empty(4), np.empty(4), o_ta, o_tb,
-                         r_kin, a_kin)
+                         r_kin, a_kin, r0_kin)
     for q in range(n_poly):
         y_s[nb + q] = b_s[nb_int + q]
         y_l[nb + q] = b_l[nb_int + q]
@@ -998,7 +1072,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
             int_cov, int_vert, own_vert):
     """One DGC decision (Algorithm 1 with eqs. 3-14).
 
-    ``state`` = [x, y, heading, speed, goal_x, goal_y]; ``cfg`` the parameters in the CFG_* layout
+    ``state`` = [x, y, heading, speed, goal_x, goal_y] or [..., turn_rate] (the own current turn rate,
+    rad/s, read only with the roll-in CFG_ACCEL); ``cfg`` the parameters in the CFG_* layout
     (r_max 0 for no limit; side rule 0 for eq. 12, 1 for eq. 13). ``prev_side`` and ``prev_owner`` are
     the side committed to at the previous decision and the object that defined its edge (-1: none).
     ``int_cov`` (N, 2, 2) is the intruders' relative-position covariance, read with ``cfg[CFG_PROB]``
@@ -1024,6 +1099,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     r_max = cfg[CFG_RMAX]
     r_kin = r_max if cfg[CFG_KINEMATIC] > 0.5 else 0.0
     a_kin = cfg[CFG_ACCEL] if r_kin > 0.0 else 0.0
+    # the own current turn rate (rad/s), state[6] when given: where the roll-in's ramp starts
+    r0_kin = state[6] if (a_kin > 0.0 and state.shape[0] > 6) else 0.0
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
     lead = cfg[CFG_LEAD]
@@ -1040,7 +1117,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
-                           cfg[CFG_LOOKAHEAD], r_kin, a_kin)
+                           cfg[CFG_LOOKAHEAD], r_kin, a_kin, r0_kin)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way
@@ -1054,24 +1131,24 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
         R_way = math.hypot(wx - px, wy - py)
         cap = cfg[CFG_CAPTURE]
         y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap, 2.0,
-                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
+                                     b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         if _all_blocked(y_s, y_l, y_o, theta_way):
             zones_only = True
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
+                                         0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         else:
             lo = 0.0
             hi = 2.0
             for _ in range(_YIELD_STEPS):
                 mid = 0.5 * (lo + hi)
                 y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0,
-                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
+                                             cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
                 if _all_blocked(y_s, y_l, y_o, theta_way):
                     lo = mid
                 else:
                     hi = mid
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
-                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin)
+                                         hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
             for i in range(N):
                 if o_rec[i]:
                     o_Rp[i] = o_Rb[i]  # the record shows the radius flown

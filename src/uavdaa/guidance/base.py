@@ -25,7 +25,9 @@ class OwnState:
 
     In a 3-D scenario also its ``altitude`` (m), ``vertical_speed`` (m/s, up positive), the
     ``goal_altitude`` (m) it flies to and its vertical-speed limits ``climb_rate`` / ``descent_rate``
-    (m/s, >= 0); a 2-D run leaves ``altitude`` None.
+    (m/s, >= 0); a 2-D run leaves ``altitude`` None. ``turn_rate`` (rad/s, > 0 left) is the vehicle's
+    current turn rate when the simulator knows it: the unicycle's last heading-rate command, a JSBSim
+    aircraft's measured yaw rate (docs/dynamics.md); None unknown (read as 0 where a law needs it).
     """
 
     position: np.ndarray
@@ -38,6 +40,7 @@ class OwnState:
     goal_altitude: float | None = None
     climb_rate: float = 0.0
     descent_rate: float = 0.0
+    turn_rate: float | None = None
 
 
 class PolygonSet:

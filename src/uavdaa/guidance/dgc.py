@@ -272,8 +272,9 @@ class DGC(LawBase):
         ``turn_rate_limit`` the bands are the instantaneous ones (as DAIDALUS with turn rate and bank
         angle 0). 2-D only. The fleet stepper flies it (the compiled kernel's).
     turn_accel_limit : float or None
-        With ``kinematic_bands``, the roll-in (rad/s^2): the kinematic path's turn rate ramps from 0
-        (wings level) at this rate to ``turn_rate_limit`` and then holds it, instead of turning at the
+        With ``kinematic_bands``, the roll-in (rad/s^2): the kinematic path's turn rate ramps from the
+        vehicle's current turn rate (``OwnState.turn_rate``; 0, wings level, when None; from a turn the
+        other way it first passes through zero, a reversal) at this rate to ``turn_rate_limit`` and then holds it, instead of turning at the
         limit at once, so a vehicle that takes time to bank sees the headings its roll-in cannot reach
         blocked. For an aircraft with roll-rate limit p (rad/s) at airspeed V, g p / V bounds the
         rate at which its coordinated turn rate g tan(bank) / V can grow (docs/dynamics.md). None (the
@@ -396,7 +397,8 @@ class DGC(LawBase):
     def _decide(self, own, world, memory, cfg, commit) -> Command:
         """`command` with the kernel configuration ``cfg`` and the commit flag given (for subclasses)."""
         poly = world.polygons
-        state = np.array((own.position[0], own.position[1], own.heading, own.speed, own.goal[0], own.goal[1]),
+        r0 = float(own.turn_rate) if own.turn_rate is not None else 0.0  # read by the kernel with the roll-in
+        state = np.array((own.position[0], own.position[1], own.heading, own.speed, own.goal[0], own.goal[1], r0),
                          dtype=np.float64)
         n = world.intruder_positions.shape[0]
         prev, prev_owner = 0, -1

@@ -80,6 +80,9 @@ class Simulation:
                 self._set_from_track(i, 0.0)
         # JSBSim vehicles and wind (uavdaa.dynamics); None: the unicycle's arc step, as always
         self.flight = make_flight(sc, self.pos, self.heading, self.speed, self.vel, seed)
+        # each vehicle's current turn rate (rad/s) as its law sees it (OwnState.turn_rate): the last
+        # heading rate flown (a JSBSim aircraft's measured yaw rate), 0 before the first step
+        self.turn_rate = np.zeros(n)
         self.observers = [i for i in range(n) if self.sees[i] == "all" and not self.scripted[i]]
         self._obs_row = {i: r for r, i in enumerate(self.observers)}
         self.filt = make_filter(filter or p.sensor.filter, (len(self.observers), n), dt, p.sensor)
@@ -157,7 +160,7 @@ class Simulation:
 
     def _own_state(self, i) -> OwnState:
         return OwnState(position=self.pos[i].copy(), heading=float(self.heading[i]), speed=float(self.speed[i]),
-                        goal=self.goal[i].copy(), time=self.t)
+                        goal=self.goal[i].copy(), time=self.t, turn_rate=float(self.turn_rate[i]))
 
     def own_state(self, i) -> OwnState:
         """Vehicle ``i``'s state as its law sees it at the current step (a copy)."""
@@ -282,6 +285,9 @@ class Simulation:
             arc_step_inplace(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving, self.dt)
         else:
             self.flight.step(self.pos, self.heading, self.speed, self.vel, u, self.active & self._moving)
+        self.turn_rate = np.where(self.active, u, 0.0)
+        if self.flight is not None:
+            self.flight.measured_turn_rates(self.turn_rate)
         self._after_move()
         t = (k + 1) * self.dt
         if self._has_tracks:

@@ -338,11 +338,12 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
     m = nb_pos.shape[0]
     nb_sig = np.full(m, sig_iso)
     no_cov = np.empty((0, 2, 2))  # the fleet has no Kalman filter: the kernel uses the isotropic sigmas
-    state = np.empty(6)
+    state = np.empty(7)  # [x, y, heading, speed, goal, turn rate]: the last step's command (DGC's roll-in)
     cand = 0
     rec = 0
     dec = 0
     for i in range(n):
+        state[6] = u[i]
         u[i] = 0.0
         if not active[i]:
             continue
