@@ -19,7 +19,9 @@ turn at r_max then the straight, no parameter to tune. '+kin+roll' adds the roll
 (``turn_accel_limit`` = g p / V from the roll-rate limit p = 10 deg/s: the turn rate ramps to r_max
 over 3.3 s first; `roll_in_rate`), '+kin+roll+lead5' the lead too; '+kin+rollid' the roll-in
 identified from the aircraft's own step response (`uavdaa.dynamics.jsbsim.roll_in_time`: 5.3 s for
-the c172x, 4.6 s for the J3Cub), '+kin+rollid+lead5' with the lead. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+the c172x, 4.6 s for the J3Cub), '+kin+rollid+lead5' with the lead (the roll-in's ramp starts from
+the aircraft's measured turn rate, `OwnState.turn_rate`); '+kin+rollid+rollout' (and '+lead5') the
+heading capture that anticipates the roll-out too (DGC's ``roll_out``). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -107,6 +109,11 @@ def configs():
         yield aircraft, V, f"{aircraft}+kin+rollid", {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
         yield aircraft, V, f"{aircraft}+kin+rollid+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
                                                                  "law_knows_limit": True}
+        # and the heading capture that anticipates the roll-out (DGC's roll_out)
+        yield aircraft, V, f"{aircraft}+kin+rollid+rollout", {"model": "jsbsim", "aircraft": aircraft,
+                                                            "law_knows_limit": True}
+        yield aircraft, V, f"{aircraft}+kin+rollid+rollout+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
+                                                                         "law_knows_limit": True}
 
 
 def roll_in_rate(V, roll_rate_deg=ROLL_RATE_DEG):
@@ -144,8 +151,10 @@ def overrides(model, V, aircraft=None):
         o["kinematic_bands"] = True
     if "+rollid" in model:
         o["turn_accel_limit"] = identified_roll_in(aircraft, V)
-    elif "+roll" in model:
+    elif "+roll" in model and "+rollout" not in model:
         o["turn_accel_limit"] = roll_in_rate(V)
+    if "+rollout" in model:
+        o["roll_out"] = True
     return o or None
 
 

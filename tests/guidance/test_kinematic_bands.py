@@ -186,6 +186,10 @@ def test_the_option_is_checked():
         DGC(turn_accel_limit=0.04)
     with pytest.raises(ValueError, match="turn_accel_limit: must be a positive number"):
         DGC(turn_accel_limit=-1.0, kinematic_bands=True)
+    with pytest.raises(ValueError, match="roll_out: the roll-out is anticipated at turn_accel_limit"):
+        DGC(roll_out=True, kinematic_bands=True)
+    with pytest.raises(ValueError, match="roll_out: must be true or false"):
+        DGC(roll_out=1, kinematic_bands=True, turn_accel_limit=0.04)
     with pytest.raises(ValueError, match="kinematic_bands: must be true or false"):
         DGC(kinematic_bands=1)
     with pytest.raises(ValueError, match="kinematic_bands: the kinematic bands are 2-D"):

@@ -193,7 +193,8 @@ def test_simulate_takes_a_scenario_not_a_name():
 
 @pytest.mark.parametrize("over", [{"kinematic_bands": True}, {"lead_time": 3.0},
                                   {"kinematic_bands": True, "lead_time": 3.0},
-                                  {"kinematic_bands": True, "turn_accel_limit": 0.06}])
+                                  {"kinematic_bands": True, "turn_accel_limit": 0.06},
+                                  {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True}])
 def test_kinematic_bands_and_lead_fly_alike(over):
     """DGC's kinematic bands and lead live in the compiled kernel: both engines fly them step for step."""
     d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {

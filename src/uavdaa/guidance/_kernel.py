@@ -982,8 +982,11 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL) = range(16)
-CFG_SIZE = 16
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT) = range(17)
+CFG_SIZE = 17
+# CFG_ROLLOUT: 1 the heading capture anticipates the roll-out (read with CFG_ACCEL > 0): the command
+# is computed from psi - r |r| / (2 CFG_ACCEL), r the own current turn rate (state[6]), the heading
+# still turned while the rate ramps back to zero at CFG_ACCEL; 0 from psi (the paper's eq. 14).
 # CFG_ACCEL: DGC's turn_accel_limit (rad/s^2; 0 none), read with CFG_KINEMATIC: the kinematic path's
 # turn rate ramps from 0 at this rate to CFG_RMAX (the roll-in) before it holds CFG_RMAX.
 # CFG_LEAD: DGC's lead_time (s), 2-D only: each intruder is placed at p_i + (v_i - v_own) lead_time.
@@ -1101,6 +1104,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     a_kin = cfg[CFG_ACCEL] if r_kin > 0.0 else 0.0
     # the own current turn rate (rad/s), state[6] when given: where the roll-in's ramp starts
     r0_kin = state[6] if (a_kin > 0.0 and state.shape[0] > 6) else 0.0
+    # the roll-out anticipated (CFG_ROLLOUT): the heading still turned while r0_kin ramps to zero
+    swing = r0_kin * abs(r0_kin) / (2.0 * a_kin) if (a_kin > 0.0 and cfg[CFG_ROLLOUT] > 0.5) else 0.0
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
     lead = cfg[CFG_LEAD]
@@ -1167,7 +1172,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
             break
     if comp < 0:
         psi = _turn_away(px, py, phi, wrap_scalar(theta_way - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos)
-        u = math.copysign(min(max(K, urgency) * abs(psi), abs(psi) / dt), psi)
+        pc = psi - swing if swing != 0.0 else psi
+        u = math.copysign(min(max(K, urgency) * abs(pc), abs(pc) / dt), pc)
         if r_max > 0.0:
             u = min(max(u, -r_max), r_max)
         info[3] = theta_way
@@ -1235,7 +1241,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     root = math.sqrt(max(R_d * R_d - Rb * Rb, 0.0))
     root = max(root, 0.1 * Rb, 1e-9)
     ff = max(V_d / root, urgency * abs(psi))
-    u = math.copysign(min(ff, abs(psi) / dt), psi) + K * psi  # eq. (14), without overshoot
+    pc = psi - swing if swing != 0.0 else psi
+    u = math.copysign(min(ff, abs(pc) / dt), pc) + K * pc  # eq. (14), without overshoot
     if r_max > 0.0:
         u = min(max(u, -r_max), r_max)
     # which theorem covers this geometry

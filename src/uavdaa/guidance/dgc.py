@@ -11,6 +11,7 @@ import numpy as np
 from uavdaa.geometry.arcs import arcs_from_lengths as _to_public
 from uavdaa.guidance._kernel import (
     CFG_ACCEL,
+    CFG_ROLLOUT,
     CFG_CAPTURE,
     CFG_DT,
     CFG_HYST,
@@ -279,6 +280,12 @@ class DGC(LawBase):
         blocked. For an aircraft with roll-rate limit p (rad/s) at airspeed V, g p / V bounds the
         rate at which its coordinated turn rate g tan(bank) / V can grow (docs/dynamics.md). None (the
         default) turns at the limit at once. The fleet stepper flies it (the compiled kernel's).
+    roll_out : bool
+        With ``turn_accel_limit`` a, the heading capture anticipates the roll-out: the command (eq. 14
+        and the capture of the waypoint bearing) is computed from psi - r |r| / (2 a) instead of psi,
+        r the own turn rate (``OwnState.turn_rate``): the heading the vehicle still turns while its
+        rate ramps back to zero at a, so it rolls out before the target instead of overshooting it.
+        False (the default) is eq. (14) as it is. The fleet stepper flies it (the compiled kernel's).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -322,6 +329,7 @@ class DGC(LawBase):
     lead_time: float = 0.0
     kinematic_bands: bool = False
     turn_accel_limit: float | None = None
+    roll_out: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -346,6 +354,10 @@ class DGC(LawBase):
                 require_positive(p, (key,))
         if p["turn_accel_limit"] is not None and not p["kinematic_bands"]:
             raise ValueError("turn_accel_limit: the roll-in is part of the kinematic bands; set kinematic_bands too")
+        if not isinstance(p["roll_out"], bool):
+            raise ValueError(f"roll_out: must be true or false, got {p['roll_out']!r}")
+        if p["roll_out"] and p["turn_accel_limit"] is None:
+            raise ValueError("roll_out: the roll-out is anticipated at turn_accel_limit; set it too")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -369,6 +381,7 @@ class DGC(LawBase):
         cfg[CFG_KINEMATIC] = 1.0 if p["kinematic_bands"] else 0.0
         cfg[CFG_LEAD] = float(p["lead_time"])
         cfg[CFG_ACCEL] = float(p["turn_accel_limit"]) if p["turn_accel_limit"] is not None else 0.0
+        cfg[CFG_ROLLOUT] = 1.0 if p["roll_out"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
