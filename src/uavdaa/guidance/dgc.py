@@ -11,6 +11,7 @@ import numpy as np
 from uavdaa.geometry.arcs import arcs_from_lengths as _to_public
 from uavdaa.guidance._kernel import (
     CFG_ACCEL,
+    CFG_ROLLOUT,
     CFG_CAPTURE,
     CFG_DT,
     CFG_HYST,
@@ -272,12 +273,19 @@ class DGC(LawBase):
         ``turn_rate_limit`` the bands are the instantaneous ones (as DAIDALUS with turn rate and bank
         angle 0). 2-D only. The fleet stepper flies it (the compiled kernel's).
     turn_accel_limit : float or None
-        With ``kinematic_bands``, the roll-in (rad/s^2): the kinematic path's turn rate ramps from 0
-        (wings level) at this rate to ``turn_rate_limit`` and then holds it, instead of turning at the
+        With ``kinematic_bands``, the roll-in (rad/s^2): the kinematic path's turn rate ramps from the
+        vehicle's current turn rate (``OwnState.turn_rate``; 0, wings level, when None; from a turn the
+        other way it first passes through zero, a reversal) at this rate to ``turn_rate_limit`` and then holds it, instead of turning at the
         limit at once, so a vehicle that takes time to bank sees the headings its roll-in cannot reach
         blocked. For an aircraft with roll-rate limit p (rad/s) at airspeed V, g p / V bounds the
         rate at which its coordinated turn rate g tan(bank) / V can grow (docs/dynamics.md). None (the
         default) turns at the limit at once. The fleet stepper flies it (the compiled kernel's).
+    roll_out : bool
+        With ``turn_accel_limit`` a, the heading capture anticipates the roll-out: the command (eq. 14
+        and the capture of the waypoint bearing) is computed from psi - r |r| / (2 a) instead of psi,
+        r the own turn rate (``OwnState.turn_rate``): the heading the vehicle still turns while its
+        rate ramps back to zero at a, so it rolls out before the target instead of overshooting it.
+        False (the default) is eq. (14) as it is. The fleet stepper flies it (the compiled kernel's).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -321,6 +329,7 @@ class DGC(LawBase):
     lead_time: float = 0.0
     kinematic_bands: bool = False
     turn_accel_limit: float | None = None
+    roll_out: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -345,6 +354,10 @@ class DGC(LawBase):
                 require_positive(p, (key,))
         if p["turn_accel_limit"] is not None and not p["kinematic_bands"]:
             raise ValueError("turn_accel_limit: the roll-in is part of the kinematic bands; set kinematic_bands too")
+        if not isinstance(p["roll_out"], bool):
+            raise ValueError(f"roll_out: must be true or false, got {p['roll_out']!r}")
+        if p["roll_out"] and p["turn_accel_limit"] is None:
+            raise ValueError("roll_out: the roll-out is anticipated at turn_accel_limit; set it too")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -368,6 +381,7 @@ class DGC(LawBase):
         cfg[CFG_KINEMATIC] = 1.0 if p["kinematic_bands"] else 0.0
         cfg[CFG_LEAD] = float(p["lead_time"])
         cfg[CFG_ACCEL] = float(p["turn_accel_limit"]) if p["turn_accel_limit"] is not None else 0.0
+        cfg[CFG_ROLLOUT] = 1.0 if p["roll_out"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
@@ -396,7 +410,8 @@ class DGC(LawBase):
     def _decide(self, own, world, memory, cfg, commit) -> Command:
         """`command` with the kernel configuration ``cfg`` and the commit flag given (for subclasses)."""
         poly = world.polygons
-        state = np.array((own.position[0], own.position[1], own.heading, own.speed, own.goal[0], own.goal[1]),
+        r0 = float(own.turn_rate) if own.turn_rate is not None else 0.0  # read by the kernel with the roll-in
+        state = np.array((own.position[0], own.position[1], own.heading, own.speed, own.goal[0], own.goal[1], r0),
                          dtype=np.float64)
         n = world.intruder_positions.shape[0]
         prev, prev_owner = 0, -1

@@ -347,11 +347,12 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
     # allocations per call
     no_own = np.empty(4)
     no_code = np.empty(0, dtype=np.int64)
-    state = np.empty(6)
+    state = np.empty(7)  # [x, y, heading, speed, goal, turn rate]: the last step's command (DGC's roll-in)
     cand = 0
     rec = 0
     dec = 0
     for i in range(n):
+        state[6] = u[i]
         u[i] = 0.0
         if not active[i]:
             continue
