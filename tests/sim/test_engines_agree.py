@@ -169,8 +169,8 @@ def test_the_fleet_engine_refuses_by_name():
     from uavdaa import load_scenario
 
     paper = load_scenario("paper")
-    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'vo'"):
-        simulate(paper, method="vo", engine="fleet")
+    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'orca'"):
+        simulate(paper, method="orca", engine="fleet")
     with pytest.raises(ValueError, match="filter 'kalman'"):
         simulate(paper, filter="kalman", engine="fleet")
 
@@ -180,7 +180,8 @@ def test_the_fleet_engine_refuses_by_name():
     assert "flies 'mydgc'" in fleet_unsupported(paper, method=MyDGC())
     big = load_scenario("ring:80", overrides=["parameters.sensor.dropout=0.1"])
     assert "dropout" in fleet_unsupported(big)
-    assert simulate(paper, method="vo", engine="auto", record_decisions=False).engine == "step"
+    assert simulate(paper, method="orca", engine="auto", record_decisions=False).engine == "step"
+    assert simulate(paper, method="vo", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, method="apf", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, engine="auto").engine == "step"  # decision records asked for
@@ -210,3 +211,53 @@ def test_kinematic_bands_and_lead_fly_alike(over):
         np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
     plain = simulate(sc, engine="step", seed=4)
     assert not np.array_equal(plain.commands, e.commands)  # the options change the flight
+
+
+BASELINES = ("mvp", "vo")  # the dense-traffic baselines the fleet stepper flies on their laws' compiled cores
+
+
+@st.composite
+def baseline_scenarios(draw):
+    d = draw(scenarios())
+    for v in d["vehicles"]:
+        v["guidance"] = draw(st.sampled_from(BASELINES + ("dgc", "straight")))
+    return d
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(d=baseline_scenarios(), seed=st.integers(0, 2**31 - 1))
+def test_the_dense_baselines_fly_alike(d, seed):
+    """MVP (with its pairs in resolution kept between decisions) and VO beside DGC and straight
+    vehicles, zones, noise, dropouts and filters: the same trajectories on both engines."""
+    try:
+        sc = scenario_from_dict(d)
+    except ValueError:
+        assume(False)
+    assert fleet_unsupported(sc) is None
+    e = simulate(sc, seed=seed, engine="step")
+    f = simulate_fleet(sc, seed=seed, sensing="dense", record=True)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    _same(e.metrics(), f.metrics())
+
+
+@pytest.mark.parametrize("method,over", [("mvp", {}), ("mvp", {"polygons": "ignore", "turn_rate_limit": 0.2}),
+                                         ("vo", {}), ("vo", {"n_headings": 72, "time_horizon": 12.0})])
+def test_the_dense_baselines_fly_alike_on_a_ring_with_zones(method, over):
+    """A whole fleet on one baseline law, crossing at the centre between two zones; MVP resolves, holds and
+    resumes (its memory is in play), and the ownship counts the same resolution episodes on both engines."""
+    d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {"time_limit": 120.0, "sensor": {"sigma": 20.0}},
+         "obstacles": [{"name": "a", "vertices": _box(0, 160, 80, 60, 0.3)},
+                       {"name": "b", "vertices": _box(-30, -170, 60, 60, 0.0)}],
+         "vehicles": [{"id": f"v{i}", "start": [450 * math.cos(a), 450 * math.sin(a)],
+                       "goal": [-450 * math.cos(a), -450 * math.sin(a)], "speed": 14.0}
+                      for i, a in enumerate(np.linspace(0.1, 2 * math.pi + 0.1, 10, endpoint=False))]}
+    sc = scenario_from_dict(d)
+    kw = dict(method=method, law_overrides=over, seed=7)
+    e = simulate(sc, engine="step", **kw)
+    f = simulate_fleet(sc, record=True, sensing="dense", **kw)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    _same(e.metrics(), f.metrics())
+    if method == "mvp":
+        assert {"resolving", "holding", "navigating"} <= {r.mode for r in e.records}

@@ -47,12 +47,9 @@ approach", ICRAT 2016 (https://github.com/TUDelft-CNS-ATM/bluesky).
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
-from uavdaa.geometry.angles import wrap_angle
-from uavdaa.geometry.polygon import distance_kernel, inside_kernel
 from uavdaa.guidance.base import (
     Command,
     DecisionRecord,
@@ -62,13 +59,18 @@ from uavdaa.guidance.base import (
     law_config,
     require_positive,
 )
-
-
-HEAD_ON_MISS = 10.0  # m, BlueSky's lower bound on |d_cpa|
+from uavdaa.guidance.mvp_kernel import (
+    HEAD_ON_MISS,
+    MODES,
+    conflict_kernel,
+    mvp_config,
+    mvp_decide,
+    velocity_change_kernel,
+)
 
 
 def detect_conflict(rel_position, rel_velocity, R0, lookahead):
-    """BlueSky's state-based conflict test for one pair.
+    """BlueSky's state-based conflict test for one pair (the compiled `mvp_kernel.conflict_kernel`).
 
     Parameters
     ----------
@@ -97,21 +99,14 @@ def detect_conflict(rel_position, rel_velocity, R0, lookahead):
     >>> detect_conflict((500.0, 10.0), (-28.0, 0.0), 50.0, 30.0)[0]
     True
     """
-    dx, dy = float(rel_position[0]), float(rel_position[1])
-    vx, vy = float(rel_velocity[0]), float(rel_velocity[1])
-    v2 = max(vx * vx + vy * vy, 1e-6)
-    tcpa = -(vx * dx + vy * dy) / v2
-    dcpa2 = abs(dx * dx + dy * dy - tcpa * tcpa * v2)
-    dcpa = math.sqrt(dcpa2)
-    if dcpa2 >= R0 * R0:
-        return False, tcpa, dcpa
-    dt_in = math.sqrt(max(0.0, R0 * R0 - dcpa2)) / math.sqrt(v2)
-    t_in, t_out = tcpa - dt_in, tcpa + dt_in
-    return bool(t_in < lookahead and t_out > 0.0), tcpa, dcpa
+    c, tcpa, dcpa = conflict_kernel(float(rel_position[0]), float(rel_position[1]), float(rel_velocity[0]),
+                                    float(rel_velocity[1]), float(R0), float(lookahead))
+    return bool(c), float(tcpa), float(dcpa)
 
 
 def mvp_velocity_change(rel_position, rel_velocity, t_cpa, R0, resolution_margin=1.05):
-    """MVP resolution vector dv_mvp (m/s) of one conflict, as BlueSky's ``MVP.MVP`` (horizontal).
+    """MVP resolution vector dv_mvp (m/s) of one conflict, as BlueSky's ``MVP.MVP`` (horizontal;
+    the compiled `mvp_kernel.velocity_change_kernel`).
 
     The ownship's velocity change is ``-dv_mvp``. ``t_cpa`` is the detection's time to CPA.
 
@@ -124,29 +119,9 @@ def mvp_velocity_change(rel_position, rel_velocity, t_cpa, R0, resolution_margin
     >>> bool(dv[0] > 0 and dv[1] > 0)
     True
     """
-    dx, dy = float(rel_position[0]), float(rel_position[1])
-    dist = math.hypot(dx, dy)
-    cx = dx + rel_velocity[0] * t_cpa
-    cy = dy + rel_velocity[1] * t_cpa
-    dabs = math.hypot(cx, cy)
-    rpz = R0 * resolution_margin
-    iH = rpz - dabs
-    if dabs <= HEAD_ON_MISS:
-        dabs = HEAD_ON_MISS
-        cx = dy / dist * dabs
-        cy = -dx / dist * dabs
-    tc = max(abs(t_cpa), 1e-9)
-    if rpz < dist and dabs < dist:
-        erratum = math.cos(math.asin(rpz / dist) - math.asin(dabs / dist))
-        k = (rpz / erratum - dabs) / (tc * dabs)
-    else:
-        k = iH / (tc * dabs)
-    return np.array([k * cx, k * cy])
-
-
-def past_cpa(rel_position, rel_velocity) -> bool:
-    """BlueSky's test: the pair is separating (d . v_rel > 0)."""
-    return float(rel_position[0] * rel_velocity[0] + rel_position[1] * rel_velocity[1]) > 0.0
+    return np.array(velocity_change_kernel(float(rel_position[0]), float(rel_position[1]), float(rel_velocity[0]),
+                                           float(rel_velocity[1]), float(t_cpa), float(R0),
+                                           float(resolution_margin)))
 
 
 class MVPRecord(DecisionRecord):
@@ -209,73 +184,37 @@ class MVP(LawBase):
         if p["polygons"] not in ("nearest-point", "ignore"):
             raise ValueError(f"polygons: must be 'nearest-point' or 'ignore', got {p['polygons']!r}")
 
-    def _objects(self, own, world):
-        """(name, relative position, velocity) of the intruders and the polygons' nearest points,
-        and the bearing out of the polygon the own ship is inside (or None)."""
-        out = []
-        escape = None
+    def _names(self, world):
+        """The names of the objects `mvp_kernel.mvp_decide` sees, in its order: the intruders, then the zones."""
         ids = world.intruder_ids
-        for i in range(world.intruder_positions.shape[0]):
-            name = ids[i] if i < len(ids) else f"intruder {i}"
-            out.append((name, world.intruder_positions[i] - own.position, world.intruder_velocities[i]))
-        poly = world.polygons
-        if self.params["polygons"] == "nearest-point" and len(poly):
-            px, py = float(own.position[0]), float(own.position[1])
-            for j in range(len(poly)):
-                lo, hi = poly.offsets[j], poly.offsets[j + 1]
-                _, qx, qy = distance_kernel(px, py, poly.x[lo:hi], poly.y[lo:hi])
-                out.append((f"polygon:{poly.names[j]}", np.array([qx - px, qy - py]), np.zeros(2)))
-                if escape is None and inside_kernel(px, py, poly.x[lo:hi], poly.y[lo:hi]):
-                    escape = math.atan2(qy - py, qx - px)
-        return out, escape
+        names = [ids[i] if i < len(ids) else f"intruder {i}" for i in range(world.intruder_positions.shape[0])]
+        if self.params["polygons"] == "nearest-point":
+            names += [f"polygon:{name}" for name in world.polygons.names]
+        return names
 
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
-        """Heading rate (rad/s); memory is the set of pairs still in resolution (names)."""
+        """Heading rate (rad/s); memory is the set of pairs still in resolution (names).
+
+        The decision is the compiled `mvp_kernel.mvp_decide`, the one the fleet stepper calls."""
         p = self.params
-        R0, f = p["R0"], p["resolution_margin"]
-        v_own = own.speed * np.array([math.cos(own.heading), math.sin(own.heading)])
-        dv = np.zeros(2)
-        conflicts = []
-        objects, escape = self._objects(own, world)
-        for name, d, v in objects:
-            vrel = v - v_own
-            conflict, tcpa, _ = detect_conflict(d, vrel, R0, p["lookahead"])
-            if conflict:
-                conflicts.append(name)
-                dv -= mvp_velocity_change(d, vrel, tcpa, R0, f)
-        # resumption of navigation (BlueSky resumenav): pairs stay until past CPA and clear
-        pairs = set(memory or ()) | set(conflicts)
-        keep = []
-        for name, d, v in objects:
-            if name not in pairs:
-                continue
-            vrel = v - v_own
-            dist = math.hypot(d[0], d[1])
-            trk_diff = abs(math.degrees(own.heading - math.atan2(v[1], v[0]))) if np.any(v) else 180.0
-            trk_diff = min(trk_diff % 360.0, 360.0 - trk_diff % 360.0)
-            bouncing = trk_diff < 30.0 and dist < R0 * f
-            if not past_cpa(d, vrel) or dist < R0 or bouncing:
-                keep.append(name)
-        if escape is not None:
-            target = escape
-            mode = "escape"
-        elif conflicts:
-            new_v = v_own + dv
-            target = math.atan2(new_v[1], new_v[0])
-            mode = "resolving"
-        elif keep:
-            target = own.heading
-            mode = "holding"
-        else:
-            g = own.goal - own.position
-            target = math.atan2(g[1], g[0])
-            mode = "navigating"
-        u = p["K"] * float(wrap_angle(target - own.heading))
-        r = p["turn_rate_limit"]
-        if r is not None:
-            u = max(-r, min(r, u))
-        record = MVPRecord(own.time, mode, float(target), u, tuple(conflicts), tuple(sorted(keep)))
-        return Command(heading_rate=u, record=record, memory=tuple(sorted(keep)))
+        names = self._names(world)
+        held = set(memory or ())
+        was = np.array([name in held for name in names], dtype=np.bool_)
+        conflict = np.zeros(len(names), dtype=np.bool_)
+        keep = np.zeros(len(names), dtype=np.bool_)
+        poly = world.polygons
+        q = np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2))
+        v = np.ascontiguousarray(np.asarray(world.intruder_velocities, dtype=float).reshape(-1, 2))
+        u, mode, target = mvp_decide(
+            float(own.position[0]), float(own.position[1]), float(own.heading), float(own.speed), float(own.goal[0]),
+            float(own.goal[1]), q, v, np.ascontiguousarray(poly.x, dtype=float),
+            np.ascontiguousarray(poly.y, dtype=float), np.ascontiguousarray(poly.offsets, dtype=np.int64),
+            mvp_config(p), was, conflict, keep)
+        u = float(u)
+        conflicts = tuple(name for name, c in zip(names, conflict) if c)
+        kept = tuple(sorted(name for name, k in zip(names, keep) if k))
+        record = MVPRecord(own.time, MODES[mode], float(target), u, conflicts, kept)
+        return Command(heading_rate=u, record=record, memory=kept)
 
 
 __all__ = ["MVP", "MVPRecord", "detect_conflict", "mvp_velocity_change", "past_cpa"]

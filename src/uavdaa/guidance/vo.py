@@ -38,9 +38,6 @@ import math
 
 import numpy as np
 
-from uavdaa.geometry.angles import wrap_angle
-from uavdaa.geometry.polygon import distance_kernel
-from uavdaa.guidance._kernel import polygon_band
 from uavdaa.guidance.base import (
     Command,
     DecisionRecord,
@@ -50,17 +47,12 @@ from uavdaa.guidance.base import (
     law_config,
     require_positive,
 )
+from uavdaa.guidance.vo_kernel import STATUSES, miss_matrix, offsets_kernel, vo_config, vo_decide, vo_rate
 
 
 def heading_offsets(n_headings: int) -> np.ndarray:
     """Offsets 0, -d, +d, -2d, +2d, ... (d = 2 pi / n): the search order, right before left."""
-    d = 2.0 * math.pi / n_headings
-    k = np.arange(1, n_headings // 2 + 1)
-    out = np.empty(1 + 2 * len(k))
-    out[0] = 0.0
-    out[1::2] = -k * d
-    out[2::2] = k * d
-    return out[:n_headings]
+    return offsets_kernel(int(n_headings))
 
 
 def intruder_miss_distance(headings, speed, rel_position, velocity, time_horizon):
@@ -93,19 +85,11 @@ def intruder_miss_distance(headings, speed, rel_position, velocity, time_horizon
     >>> d.round(6).tolist(), c.tolist()
     ([[0.0], [100.0], [100.0]], [[True], [False], [False]])
     """
-    th = np.asarray(headings, dtype=float).reshape(-1)
-    r = np.asarray(rel_position, dtype=float).reshape(-1, 2)
-    v = np.asarray(velocity, dtype=float).reshape(-1, 2)
-    # own velocity relative to each intruder: w = V u(theta) - v_i; the gap is r - w t
-    wx = speed * np.cos(th)[:, None] - v[None, :, 0]
-    wy = speed * np.sin(th)[:, None] - v[None, :, 1]
-    w2 = wx * wx + wy * wy
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(w2 > 0.0, (r[None, :, 0] * wx + r[None, :, 1] * wy) / w2, 0.0)
-    t = np.clip(t, 0.0, time_horizon)
-    d = np.hypot(r[None, :, 0] - wx * t, r[None, :, 1] - wy * t)
-    # closing by a margin, so that rounding does not block the tangential headings
-    return d, d < np.hypot(r[:, 0], r[:, 1])[None, :] - 1e-9
+    th = np.ascontiguousarray(np.asarray(headings, dtype=float).reshape(-1))
+    r = np.ascontiguousarray(np.asarray(rel_position, dtype=float).reshape(-1, 2))
+    v = np.ascontiguousarray(np.asarray(velocity, dtype=float).reshape(-1, 2))
+    # own velocity relative to each intruder: w = V u(theta) - v_i; the gap is r - w t (compiled: miss_kernel)
+    return miss_matrix(th, float(speed), r, v, float(time_horizon))
 
 
 def in_arc(headings, start, length):
@@ -146,43 +130,19 @@ def vo_heading(position, speed, goal, *, intruder_positions=(), intruder_velocit
     """
     p = np.asarray(position, dtype=float).reshape(2)
     g = np.asarray(goal, dtype=float).reshape(2)
-    R_way = math.hypot(g[0] - p[0], g[1] - p[1])
-    theta_way = math.atan2(g[1] - p[1], g[0] - p[0])
-    offsets = heading_offsets(n_headings)
-    cand = theta_way + offsets
-    poly_blocked = np.zeros(cand.shape, dtype=bool)
-    escape = None
-    nearest = math.inf
-    if polygons is not None and len(polygons):
-        reach = speed * time_horizon + R0
-        for j in range(len(polygons)):
-            lo, hi = polygons.offsets[j], polygons.offsets[j + 1]
-            xs, ys = polygons.x[lo:hi], polygons.y[lo:hi]
-            s, L, _, _, dist, inside = polygon_band(p[0], p[1], xs, ys, R0)
-            if not inside and (dist > reach or dist > R_way):
-                continue
-            poly_blocked |= in_arc(cand, s, L)
-            if abs(dist) < nearest:
-                nearest = abs(dist)
-                _, qx, qy = distance_kernel(p[0], p[1], xs, ys)
-                escape = math.atan2(qy - p[1], qx - p[0]) if inside else math.atan2(p[1] - qy, p[0] - qx)
-    q = np.asarray(intruder_positions, dtype=float).reshape(-1, 2)
-    if q.shape[0]:
-        d, closing = intruder_miss_distance(cand, speed, q - p, intruder_velocities, time_horizon)
-        intr_blocked = np.any((d < R0) & closing, axis=1)
-        worst = np.min(np.where(closing, d, np.inf), axis=1)
-    else:
-        intr_blocked = np.zeros(cand.shape, dtype=bool)
-        worst = np.full(cand.shape, np.inf)
-    free = ~(poly_blocked | intr_blocked)
-    if free[0]:
-        return float(wrap_angle(theta_way)), "clear"
-    if np.any(free):
-        return float(wrap_angle(cand[int(np.argmax(free))])), "deviating"
-    if not np.all(poly_blocked):
-        score = np.where(poly_blocked, -np.inf, worst)
-        return float(wrap_angle(cand[int(np.argmax(score))])), "least-violation"
-    return float(wrap_angle(escape)), "escape"
+    q = np.ascontiguousarray(np.asarray(intruder_positions, dtype=float).reshape(-1, 2))
+    v = np.ascontiguousarray(np.asarray(intruder_velocities, dtype=float).reshape(-1, 2))
+    px, py, po = _poly_arrays(polygons)
+    heading, status = vo_decide(float(p[0]), float(p[1]), float(speed), float(g[0]), float(g[1]), q, v, px, py, po,
+                                float(R0), float(time_horizon), int(n_headings))
+    return float(heading), STATUSES[status]
+
+
+def _poly_arrays(polygons):
+    if polygons is None or not len(polygons):
+        return np.zeros(0), np.zeros(0), np.zeros(1, dtype=np.int64)
+    return (np.ascontiguousarray(polygons.x, dtype=float), np.ascontiguousarray(polygons.y, dtype=float),
+            np.ascontiguousarray(polygons.offsets, dtype=np.int64))
 
 
 class VORecord(DecisionRecord):
@@ -236,13 +196,11 @@ class VelocityObstacle(LawBase):
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
         """Steer to the free heading closest to the waypoint bearing."""
         p = self.params
-        target, status = vo_heading(
-            own.position, own.speed, own.goal, intruder_positions=world.intruder_positions,
-            intruder_velocities=world.intruder_velocities, polygons=world.polygons, R0=p["R0"],
-            time_horizon=p["time_horizon"], n_headings=p["n_headings"],
-        )
-        u = p["K"] * float(wrap_angle(target - own.heading))
-        r = p["turn_rate_limit"]
-        if r is not None:
-            u = max(-r, min(r, u))
+        pos, goal = own.position, own.goal
+        q = np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2))
+        v = np.ascontiguousarray(np.asarray(world.intruder_velocities, dtype=float).reshape(-1, 2))
+        px, py, po = _poly_arrays(world.polygons)
+        u, target, status = vo_rate(float(pos[0]), float(pos[1]), float(own.heading), float(own.speed), float(goal[0]),
+                                    float(goal[1]), q, v, px, py, po, vo_config(p))
+        u, target, status = float(u), float(target), STATUSES[status]
         return Command(heading_rate=u, record=VORecord(own.time, target, status, u))

@@ -61,7 +61,9 @@ from uavdaa.guidance.dgc import (
 )
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
 from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
+from uavdaa.guidance.mvp_kernel import M_SIZE, MODE_NAVIGATING, mvp_decide
 from uavdaa.guidance.pso import pso_follow_rate
+from uavdaa.guidance.vo_kernel import V_SIZE, VO_ESCAPE, vo_rate
 from uavdaa.guidance.straight import straight_heading_rate
 from uavdaa.kinematics import arc_step_kernel
 from uavdaa.sim.metrics import (
@@ -89,6 +91,7 @@ __all__ = ["FleetStepper", "fleet_unsupported", "simulate_batch", "simulate_flee
 
 # vehicle codes
 LAW_DGC, LAW_STRAIGHT, LAW_APF, LAW_PSO, LAW_DGC_COOP = 0, 1, 2, 3, 4
+LAW_MVP, LAW_VO, LAW_ORCA = 5, 6, 7  # the dense-traffic baselines (docs/baselines.md)
 # layout of a vehicle's row of `aux` (the parameters of the laws other than DGC and straight)
 (APF_K_WAY, APF_K_IN, APF_K_OBS, APF_R0, APF_IN_RANGE, APF_OBS_RANGE, APF_RMAX) = range(7)
 (PSO_R_START, PSO_K, PSO_RMAX, PSO_M, PSO_KNOTS) = range(5)
@@ -371,6 +374,10 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
                 ui = max(-r, min(r, ui))
             u[i] = ui
             continue
+        if law[i] == LAW_MVP or law[i] == LAW_VO or law[i] == LAW_ORCA:
+            cand += _decide_baseline(i, pos, heading, speed, goal, law[i], sees[i], u, A, poly_x, poly_y, poly_off,
+                                     indptr, idx, nb_pos, nb_vel, a, net[23])
+            continue
         state[0] = pos[i, 0]
         state[1] = pos[i, 1]
         state[2] = heading[i]
@@ -472,6 +479,47 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
 
 
 @numba.njit(cache=True)
+def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, poly_y, poly_off, indptr, idx, nb_pos,
+                     nb_vel, a, mem):
+    """Vehicle i's decision with a dense-traffic baseline, the compiled core its law's ``command`` calls
+    in the step loop: MVP (`mvp_decide`; its pairs in resolution kept in ``mem``, the row ``a[M_SIZE]``
+    of flags over vehicle indices then zone indices), VO (`vo_rate`). Returns the intruders handed to it."""
+    lo = indptr[i]
+    hi = indptr[i + 1] if sees == SEES_ALL else lo
+    J = 0 if sees == SEES_NONE else poly_off.shape[0] - 1
+    po = poly_off[:J + 1]
+    m = hi - lo
+    n = pos.shape[0]
+    if code == LAW_MVP:
+        row = mem[int(a[M_SIZE])]
+        was = np.zeros(m + J, dtype=np.bool_)
+        for q in range(m):
+            was[q] = row[idx[lo + q]]
+        for p in range(J):
+            was[m + p] = row[n + p]
+        conflict = np.zeros(m + J, dtype=np.bool_)
+        keep = np.zeros(m + J, dtype=np.bool_)
+        ui, mode, _ = mvp_decide(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1], nb_pos[lo:hi],
+                                 nb_vel[lo:hi], poly_x, poly_y, po, a[:M_SIZE], was, conflict, keep)
+        row[:] = False
+        for q in range(m):
+            if keep[q]:
+                row[idx[lo + q]] = True
+        for p in range(J):
+            if keep[m + p]:
+                row[n + p] = True
+        resolving = mode != MODE_NAVIGATING
+    else:  # LAW_VO
+        ui, _, status = vo_rate(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1], nb_pos[lo:hi],
+                                nb_vel[lo:hi], poly_x, poly_y, po, a[:V_SIZE])
+        resolving = status == VO_ESCAPE
+    u[i] = ui
+    if i == 0:
+        count_episode(A, resolving)
+    return m
+
+
+@numba.njit(cache=True)
 def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observer, obs_row, cfgs, commit,
           prev_side, prev_key, arrived_at, decisions, u, A, poly_x, poly_y, poly_off, poly_rc, e_pos, e_vel, S, Sv,
           keys, noise, last, own_dobs, own_dveh, rng, aux, poly_c, hist, net, irng, dep):
@@ -493,7 +541,8 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
     deciding = np.zeros(n, dtype=np.bool_)
     for i in range(n):
-        deciding[i] = (law[i] == LAW_DGC or law[i] == LAW_APF or law[i] == LAW_DGC_COOP) and sees[i] == SEES_ALL
+        deciding[i] = (law[i] == LAW_DGC or law[i] == LAW_APF or law[i] == LAW_DGC_COOP or law[i] >= LAW_MVP) and \
+            sees[i] == SEES_ALL
     if mode == DENSE:
         indptr, idx, nb_pos, nb_vel = _sense_dense(k, P, pos, vel, observer, obs_row, active, deciding, e_pos, e_vel,
                                               rng)
@@ -599,10 +648,37 @@ def _fleet_code(law):
     from uavdaa.guidance.pso import PSO
     from uavdaa.guidance.straight import Straight
 
-    return {DGC: LAW_DGC, Straight: LAW_STRAIGHT, APF: LAW_APF, PSO: LAW_PSO, DGCCoop: LAW_DGC_COOP}.get(type(law))
+    code = {DGC: LAW_DGC, Straight: LAW_STRAIGHT, APF: LAW_APF, PSO: LAW_PSO, DGCCoop: LAW_DGC_COOP}.get(type(law))
+    return code if code is not None else _baseline_code(law)
 
 
-FLEET_LAWS = "'dgc', 'dgc-coop', 'straight', 'apf' and 'pso'"
+def _baseline_code(law):
+    """The code of a dense-traffic baseline the stepper compiles (exactly MVP, VelocityObstacle), else None."""
+    from uavdaa.guidance.mvp import MVP
+    from uavdaa.guidance.vo import VelocityObstacle
+
+    return {MVP: LAW_MVP, VelocityObstacle: LAW_VO}.get(type(law))
+
+
+def _baseline_refusal(code, law, sensing, n):
+    """Why the stepper cannot fly this baseline vehicle, or None."""
+    if code == LAW_VO and math.isinf(law.params["time_horizon"]) and _sensing_mode(sensing, n) == "sparse":
+        return "vo with an infinite time_horizon and sparse sensing (dense sensing, up to 64 vehicles, has it)"
+    return None
+
+
+def _baseline_range(code, law, speed, v_max, v_sigma):
+    """The farthest intruder a baseline vehicle's decision can depend on (sparse sensing's candidate range):
+    MVP's conflicts need |d| <= R0 + |v_rel| lookahead, VO skips those beyond R0 + 1 m + (V + |v_i|) tau
+    (`vo_kernel.vo_decide`); |v_i| is bounded by the fastest vehicle plus 7.75 velocity-noise sigmas."""
+    q = law.params
+    v = speed + v_max + MARGIN_SIGMAS * v_sigma
+    if code == LAW_MVP:
+        return q["R0"] + 1.0 + v * q["lookahead"]
+    return q["R0"] + 1.0 + v * q["time_horizon"]
+
+
+FLEET_LAWS = "'dgc', 'dgc-coop', 'straight', 'apf', 'pso', 'mvp' and 'vo'"
 
 
 def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_overrides=None, fleet_law_overrides=None,
@@ -641,6 +717,10 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
         if code == LAW_PSO and sc.vehicles[i].departure > 0:
             return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): PSO with a departure time (the step loop plans at "
                     "the departure)")
+        if code >= LAW_MVP:
+            why = _baseline_refusal(code, law, sensing, len(sc.vehicles))
+            if why is not None:
+                return f"vehicles[{i}] ('{sc.vehicles[i].id}'): {why}"
         if code == LAW_DGC_COOP and law.probability == "exact":
             return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): dgc-coop with probability 'exact' (the intent's "
                     "covariance; the step loop has it)")
@@ -685,7 +765,7 @@ class _Packed:
         cfgs = np.zeros((n, CFG_SIZE))
         commit = np.zeros(n, dtype=np.bool_)
         widths = [PSO_KNOTS + law.params["n_knots"] + 1 for law, c in zip(resolved.objects, self.law) if c == LAW_PSO]
-        aux = np.zeros((n, max([APF_RMAX + 1, C_SIZE] + widths)))
+        aux = np.zeros((n, max([APF_RMAX + 1, C_SIZE, M_SIZE + 1, V_SIZE] + widths)))
         cache = {}
         for i, law in enumerate(resolved.objects):
             if self.law[i] == LAW_APF:
@@ -697,6 +777,9 @@ class _Packed:
                 q = law.params
                 r = q["turn_rate_limit"]
                 aux[i, [PSO_K, PSO_RMAX, PSO_M]] = (q["K"], float(r) if r is not None else 0.0, q["n_knots"])
+            if self.law[i] >= LAW_MVP:  # the baselines: their parameters in aux, no DGC configuration
+                self._pack_baseline(i, law, aux)
+                continue
             if self.law[i] in (LAW_APF, LAW_PSO):
                 c = np.zeros(CFG_SIZE)
                 c[CFG_RC] = law.params["intruder_range"] if self.law[i] == LAW_APF else 0.0
@@ -754,6 +837,8 @@ class _Packed:
         # (DGC-coop's: plus its conformance bound, where it treats intruders)
         ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] in (LAW_DGC, LAW_APF)]
         ranges += [aux[i, C_RC] + aux[i, C_BOUND] for i in range(n) if self.law[i] == LAW_DGC_COOP]
+        ranges += [_baseline_range(self.law[i], self.laws[i], self.speed[i], self.speed.max(), p.sensor.velocity_sigma)
+                   for i in range(n) if self.law[i] >= LAW_MVP]
         rc = float(max(ranges or [p.recognition_range_intruder]))
         P = np.zeros(P_SIZE)
         P[P_DT] = dt
@@ -773,6 +858,21 @@ class _Packed:
         P[P_PAIR_H] = max(rc, 2.0 * p.R0)
         self.P = P
         self.steps_max = int(P[P_STEPS])
+
+    def _pack_baseline(self, i, law, aux):
+        """A baseline vehicle's parameters in its row of aux (MVP: `mvp_config` and its memory row)."""
+        from uavdaa.guidance.mvp_kernel import mvp_config
+        from uavdaa.guidance.vo_kernel import vo_config
+
+        if self.law[i] == LAW_MVP:
+            aux[i, :M_SIZE] = mvp_config(law.params)
+            aux[i, M_SIZE] = int(np.count_nonzero(self.law[:i] == LAW_MVP))
+        elif self.law[i] == LAW_VO:
+            aux[i, :V_SIZE] = vo_config(law.params)
+
+    def baseline_memory(self):
+        """MVP's pairs in resolution, a flag row per MVP vehicle over vehicle indices then zone indices."""
+        return np.zeros((int(np.count_nonzero(self.law == LAW_MVP)), self.n + len(self.polys)), dtype=np.bool_)
 
 
 # ----------------------------------------------------------------------------- Python face
@@ -816,6 +916,7 @@ class FleetStepper:
         # the intent network (sim.intent), its state advanced by the compiled step; None: no sharing
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
         self._net, self._irng = _net_arrays(self.intent, n)
+        self._net = self._net + (pk.baseline_memory(),)  # net[23]: the baselines' memory (MVP)
         self.prev_side = np.zeros(n, dtype=np.int64)
         self.prev_key = np.full(n, -1, dtype=np.int64)
         self.arrived_at = np.full(n, np.nan)
