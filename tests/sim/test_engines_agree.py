@@ -169,14 +169,16 @@ def test_the_fleet_engine_refuses_by_name():
     from uavdaa import load_scenario
 
     paper = load_scenario("paper")
-    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'orca'"):
-        simulate(paper, method="orca", engine="fleet")
-    with pytest.raises(ValueError, match="filter 'kalman'"):
-        simulate(paper, filter="kalman", engine="fleet")
 
     class MyDGC(DGC):
         name = "mydgc"
 
+    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\): orca with zones in force"):
+        simulate(paper, method="orca", engine="fleet")
+    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'mydgc'"):
+        simulate(paper, method=MyDGC(), engine="fleet")
+    with pytest.raises(ValueError, match="filter 'kalman'"):
+        simulate(paper, filter="kalman", engine="fleet")
     assert "flies 'mydgc'" in fleet_unsupported(paper, method=MyDGC())
     big = load_scenario("ring:80", overrides=["parameters.sensor.dropout=0.1"])
     assert "dropout" in fleet_unsupported(big)
@@ -213,7 +215,7 @@ def test_kinematic_bands_and_lead_fly_alike(over):
     assert not np.array_equal(plain.commands, e.commands)  # the options change the flight
 
 
-BASELINES = ("mvp", "vo")  # the dense-traffic baselines the fleet stepper flies on their laws' compiled cores
+BASELINES = ("mvp", "vo", "orca")  # the dense-traffic baselines the fleet stepper flies on their laws' compiled cores
 
 
 @st.composite
@@ -221,14 +223,17 @@ def baseline_scenarios(draw):
     d = draw(scenarios())
     for v in d["vehicles"]:
         v["guidance"] = draw(st.sampled_from(BASELINES + ("dgc", "straight")))
+    if any(v["guidance"] == "orca" for v in d["vehicles"]):
+        d["obstacles"] = []  # the fleet stepper flies ORCA without zones (RVO2's obstacles are not ported)
     return d
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(d=baseline_scenarios(), seed=st.integers(0, 2**31 - 1))
 def test_the_dense_baselines_fly_alike(d, seed):
-    """MVP (with its pairs in resolution kept between decisions) and VO beside DGC and straight
-    vehicles, zones, noise, dropouts and filters: the same trajectories on both engines."""
+    """MVP (with its pairs in resolution kept between decisions), VO and ORCA (the port of RVO2) beside DGC
+    and straight vehicles, zones (without ORCA), noise, dropouts and filters: the same trajectories on both
+    engines."""
     try:
         sc = scenario_from_dict(d)
     except ValueError:
@@ -242,7 +247,8 @@ def test_the_dense_baselines_fly_alike(d, seed):
 
 
 @pytest.mark.parametrize("method,over", [("mvp", {}), ("mvp", {"polygons": "ignore", "turn_rate_limit": 0.2}),
-                                         ("vo", {}), ("vo", {"n_headings": 72, "time_horizon": 12.0})])
+                                         ("vo", {}), ("vo", {"n_headings": 72, "time_horizon": 12.0}),
+                                         ("orca", {}), ("orca", {"max_neighbors": 3, "time_horizon": 4.0})])
 def test_the_dense_baselines_fly_alike_on_a_ring_with_zones(method, over):
     """A whole fleet on one baseline law, crossing at the centre between two zones; MVP resolves, holds and
     resumes (its memory is in play), and the ownship counts the same resolution episodes on both engines."""
@@ -252,6 +258,8 @@ def test_the_dense_baselines_fly_alike_on_a_ring_with_zones(method, over):
          "vehicles": [{"id": f"v{i}", "start": [450 * math.cos(a), 450 * math.sin(a)],
                        "goal": [-450 * math.cos(a), -450 * math.sin(a)], "speed": 14.0}
                       for i, a in enumerate(np.linspace(0.1, 2 * math.pi + 0.1, 10, endpoint=False))]}
+    if method == "orca":
+        d["obstacles"] = []
     sc = scenario_from_dict(d)
     kw = dict(method=method, law_overrides=over, seed=7)
     e = simulate(sc, engine="step", **kw)

@@ -28,6 +28,8 @@ import numpy as np
 from uavdaa.geometry.angles import wrap_angle
 from uavdaa.geometry.polygon import distance_kernel
 from uavdaa.guidance.base import Command, DecisionRecord, LawBase, OwnState, Perception, law_config, require_positive
+from uavdaa.guidance.orca_kernel import STATUSES as ORCA_STATUSES
+from uavdaa.guidance.orca_kernel import orca_config, orca_decide
 
 
 def _pyrvo():
@@ -106,35 +108,43 @@ class ORCA(LawBase):
         _pyrvo()
 
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
-        """Heading rate (rad/s) towards the heading of ORCA's velocity, with its `ORCARecord`."""
-        pyrvo = _pyrvo()
+        """Heading rate (rad/s) towards the heading of ORCA's velocity, with its `ORCARecord`.
+
+        Without zones in range the decision is the compiled port of RVO2 (`orca_kernel.orca_decide`,
+        RVO2's velocity to the bit, the one the fleet stepper calls); with zones, RVO2 itself (pyrvo)."""
         p = self.params
-        rc, r = p["recognition_range_intruder"], 0.5 * p["R0"]
-        V = float(own.speed)
-        sim = pyrvo.RVOSimulator()
-        sim.set_time_step(p["dt"])
-        # RVO2 computes in single precision: the own ship sits at the origin of its frame
-        o = np.asarray(own.position, dtype=float)
-        x, y = 0.0, 0.0
-        vel = (V * math.cos(own.heading), V * math.sin(own.heading))
-        args = (rc, p["max_neighbors"], p["time_horizon"], p["time_horizon_obstacles"], r)
-        sim.add_agent((x, y), *args, V, vel)
-        g = own.goal - own.position
-        dg = math.hypot(g[0], g[1])
-        pref = (V * g[0] / dg, V * g[1] / dg) if dg > p["capture_radius"] else (0.0, 0.0)
-        sim.set_agent_pref_velocity(0, pref)
+        rc = p["recognition_range_intruder"]
         ids = world.intruder_ids
-        near = []
         rel = world.intruder_positions - own.position
-        for q in np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < rc):
-            pos = world.intruder_positions[q] - o
-            v = world.intruder_velocities[q]
-            v = (0.0, 0.0) if not np.all(np.isfinite(v)) else (float(v[0]), float(v[1]))
-            a = sim.add_agent((float(pos[0]), float(pos[1])), *args, max(V, math.hypot(*v)), v)
-            sim.set_agent_pref_velocity(a, v)
-            near.append(ids[q] if q < len(ids) else f"intruder {q}")
+        near_idx = np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < rc)
+        near = tuple(ids[q] if q < len(ids) else f"intruder {q}" for q in near_idx)
+        obstacles = self._obstacles(own, world)
+        if not obstacles:
+            u, target, nvx, nvy, status, _ = orca_decide(
+                float(own.position[0]), float(own.position[1]), float(own.heading), float(own.speed),
+                float(own.goal[0]), float(own.goal[1]),
+                np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2)),
+                np.ascontiguousarray(np.asarray(world.intruder_velocities, dtype=float).reshape(-1, 2)),
+                orca_config(p))
+            u = float(u)
+            record = ORCARecord(own.time, u, ORCA_STATUSES[status], float(target), math.hypot(nvx, nvy), near)
+            return Command(u, record, None)
+        nv, pref = rvo2_velocity(p, own, world, near_idx, obstacles)
+        V = float(own.speed)
+        s = math.hypot(nv[0], nv[1])
+        target = math.atan2(nv[1], nv[0]) if s > 1e-6 else own.heading
+        u = float(wrap_angle(target - own.heading)) / p["dt"]
+        u = self.clamp(u)
+        resolving = math.hypot(nv[0] - pref[0], nv[1] - pref[1]) > 1e-3 * max(V, 1.0)
+        record = ORCARecord(own.time, u, "resolving" if resolving else "clear", target, s, near)
+        return Command(u, record, None)
+
+    def _obstacles(self, own, world):
+        """The zones the own ship recognises, as RVO2 obstacles (counter-clockwise, in its frame)."""
+        o = np.asarray(own.position, dtype=float)
+        rc = self.params["recognition_range_intruder"]
         poly = world.polygons
-        added = False
+        out = []
         for j in range(len(poly)):
             lo, hi = poly.offsets[j], poly.offsets[j + 1]
             d, _, _ = distance_kernel(o[0], o[1], poly.x[lo:hi], poly.y[lo:hi])
@@ -142,23 +152,45 @@ class ORCA(LawBase):
                 verts = [(float(a - o[0]), float(b - o[1])) for a, b in zip(poly.x[lo:hi], poly.y[lo:hi])]
                 if _signed_area(verts) < 0:
                     verts = verts[::-1]  # RVO2 wants counter-clockwise obstacles
-                sim.add_obstacle(verts)
-                added = True
-        if added:
-            sim.process_obstacles()
-        sim.do_step()
-        nv = sim.get_agent_velocity(0).to_tuple()
-        s = math.hypot(nv[0], nv[1])
-        target = math.atan2(nv[1], nv[0]) if s > 1e-6 else own.heading
-        u = float(wrap_angle(target - own.heading)) / p["dt"]
-        u = self.clamp(u)
-        resolving = math.hypot(nv[0] - pref[0], nv[1] - pref[1]) > 1e-3 * max(V, 1.0)
-        record = ORCARecord(own.time, u, "resolving" if resolving else "clear", target, s, tuple(near))
-        return Command(u, record, None)
+                out.append(verts)
+        return out
+
+
+def rvo2_velocity(params, own, world, near_idx, obstacles=()):
+    """ORCA's new velocity of the own ship from RVO2 itself (pyrvo): one RVO2 simulation of the own
+    ship and the intruders ``near_idx``, with ``obstacles`` (RVO2 polygons), one step of ``dt``.
+    Returns (new velocity, preferred velocity) as tuples."""
+    pyrvo = _pyrvo()
+    p = params
+    rc, r = p["recognition_range_intruder"], 0.5 * p["R0"]
+    V = float(own.speed)
+    sim = pyrvo.RVOSimulator()
+    sim.set_time_step(p["dt"])
+    # RVO2 computes in single precision: the own ship sits at the origin of its frame
+    o = np.asarray(own.position, dtype=float)
+    vel = (V * math.cos(own.heading), V * math.sin(own.heading))
+    args = (rc, p["max_neighbors"], p["time_horizon"], p["time_horizon_obstacles"], r)
+    sim.add_agent((0.0, 0.0), *args, V, vel)
+    g = own.goal - own.position
+    dg = math.hypot(g[0], g[1])
+    pref = (V * g[0] / dg, V * g[1] / dg) if dg > p["capture_radius"] else (0.0, 0.0)
+    sim.set_agent_pref_velocity(0, pref)
+    for q in near_idx:
+        pos = world.intruder_positions[q] - o
+        v = world.intruder_velocities[q]
+        v = (0.0, 0.0) if not np.all(np.isfinite(v)) else (float(v[0]), float(v[1]))
+        a = sim.add_agent((float(pos[0]), float(pos[1])), *args, max(V, math.hypot(*v)), v)
+        sim.set_agent_pref_velocity(a, v)
+    for verts in obstacles:
+        sim.add_obstacle(verts)
+    if obstacles:
+        sim.process_obstacles()
+    sim.do_step()
+    return sim.get_agent_velocity(0).to_tuple(), pref
 
 
 def _signed_area(verts) -> float:
     return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(verts, verts[1:] + verts[:1]))
 
 
-__all__ = ["ORCA", "ORCARecord"]
+__all__ = ["ORCA", "ORCARecord", "rvo2_velocity"]

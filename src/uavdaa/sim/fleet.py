@@ -62,6 +62,7 @@ from uavdaa.guidance.dgc import (
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
 from uavdaa.guidance.coop_kernel import C_BOUND, C_HYST_FORCED, C_RC, C_SIZE, reciprocal_side, treat_rows
 from uavdaa.guidance.mvp_kernel import M_SIZE, MODE_NAVIGATING, mvp_decide
+from uavdaa.guidance.orca_kernel import O_SIZE, ORCA_RESOLVING, orca_decide
 from uavdaa.guidance.pso import pso_follow_rate
 from uavdaa.guidance.vo_kernel import V_SIZE, VO_ESCAPE, vo_rate
 from uavdaa.guidance.straight import straight_heading_rate
@@ -483,7 +484,8 @@ def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, pol
                      nb_vel, a, mem):
     """Vehicle i's decision with a dense-traffic baseline, the compiled core its law's ``command`` calls
     in the step loop: MVP (`mvp_decide`; its pairs in resolution kept in ``mem``, the row ``a[M_SIZE]``
-    of flags over vehicle indices then zone indices), VO (`vo_rate`). Returns the intruders handed to it."""
+    of flags over vehicle indices then zone indices), VO (`vo_rate`), ORCA (`orca_decide`, the port of
+    RVO2). Returns the intruders handed to it."""
     lo = indptr[i]
     hi = indptr[i + 1] if sees == SEES_ALL else lo
     J = 0 if sees == SEES_NONE else poly_off.shape[0] - 1
@@ -509,10 +511,14 @@ def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, pol
             if keep[m + p]:
                 row[n + p] = True
         resolving = mode != MODE_NAVIGATING
-    else:  # LAW_VO
+    elif code == LAW_VO:
         ui, _, status = vo_rate(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1], nb_pos[lo:hi],
                                 nb_vel[lo:hi], poly_x, poly_y, po, a[:V_SIZE])
         resolving = status == VO_ESCAPE
+    else:  # LAW_ORCA, without zones (fleet_unsupported)
+        ui, _, _, _, status, _ = orca_decide(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1],
+                                             nb_pos[lo:hi], nb_vel[lo:hi], a[:O_SIZE])
+        resolving = status == ORCA_RESOLVING
     u[i] = ui
     if i == 0:
         count_episode(A, resolving)
@@ -653,15 +659,18 @@ def _fleet_code(law):
 
 
 def _baseline_code(law):
-    """The code of a dense-traffic baseline the stepper compiles (exactly MVP, VelocityObstacle), else None."""
+    """The code of a dense-traffic baseline the stepper compiles (exactly MVP, VelocityObstacle, ORCA), else None."""
     from uavdaa.guidance.mvp import MVP
+    from uavdaa.guidance.orca import ORCA
     from uavdaa.guidance.vo import VelocityObstacle
 
-    return {MVP: LAW_MVP, VelocityObstacle: LAW_VO}.get(type(law))
+    return {MVP: LAW_MVP, VelocityObstacle: LAW_VO, ORCA: LAW_ORCA}.get(type(law))
 
 
-def _baseline_refusal(code, law, sensing, n):
+def _baseline_refusal(code, law, sensing, n, n_zones):
     """Why the stepper cannot fly this baseline vehicle, or None."""
+    if code == LAW_ORCA and n_zones:
+        return "orca with zones in force (RVO2's obstacles are not ported; the step loop flies them with pyrvo)"
     if code == LAW_VO and math.isinf(law.params["time_horizon"]) and _sensing_mode(sensing, n) == "sparse":
         return "vo with an infinite time_horizon and sparse sensing (dense sensing, up to 64 vehicles, has it)"
     return None
@@ -670,15 +679,18 @@ def _baseline_refusal(code, law, sensing, n):
 def _baseline_range(code, law, speed, v_max, v_sigma):
     """The farthest intruder a baseline vehicle's decision can depend on (sparse sensing's candidate range):
     MVP's conflicts need |d| <= R0 + |v_rel| lookahead, VO skips those beyond R0 + 1 m + (V + |v_i|) tau
-    (`vo_kernel.vo_decide`); |v_i| is bounded by the fastest vehicle plus 7.75 velocity-noise sigmas."""
+    (`vo_kernel.vo_decide`); |v_i| is bounded by the fastest vehicle plus 7.75 velocity-noise sigmas;
+    ORCA hands RVO2 the intruders within its neighbour distance."""
     q = law.params
+    if code == LAW_ORCA:
+        return q["recognition_range_intruder"]
     v = speed + v_max + MARGIN_SIGMAS * v_sigma
     if code == LAW_MVP:
         return q["R0"] + 1.0 + v * q["lookahead"]
     return q["R0"] + 1.0 + v * q["time_horizon"]
 
 
-FLEET_LAWS = "'dgc', 'dgc-coop', 'straight', 'apf', 'pso', 'mvp' and 'vo'"
+FLEET_LAWS = "'dgc', 'dgc-coop', 'straight', 'apf', 'pso', 'mvp', 'vo' and 'orca'"
 
 
 def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_overrides=None, fleet_law_overrides=None,
@@ -718,7 +730,7 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
             return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): PSO with a departure time (the step loop plans at "
                     "the departure)")
         if code >= LAW_MVP:
-            why = _baseline_refusal(code, law, sensing, len(sc.vehicles))
+            why = _baseline_refusal(code, law, sensing, len(sc.vehicles), len(polygon_set(sc)))
             if why is not None:
                 return f"vehicles[{i}] ('{sc.vehicles[i].id}'): {why}"
         if code == LAW_DGC_COOP and law.probability == "exact":
@@ -765,7 +777,7 @@ class _Packed:
         cfgs = np.zeros((n, CFG_SIZE))
         commit = np.zeros(n, dtype=np.bool_)
         widths = [PSO_KNOTS + law.params["n_knots"] + 1 for law, c in zip(resolved.objects, self.law) if c == LAW_PSO]
-        aux = np.zeros((n, max([APF_RMAX + 1, C_SIZE, M_SIZE + 1, V_SIZE] + widths)))
+        aux = np.zeros((n, max([APF_RMAX + 1, C_SIZE, M_SIZE + 1, V_SIZE, O_SIZE] + widths)))
         cache = {}
         for i, law in enumerate(resolved.objects):
             if self.law[i] == LAW_APF:
@@ -862,6 +874,7 @@ class _Packed:
     def _pack_baseline(self, i, law, aux):
         """A baseline vehicle's parameters in its row of aux (MVP: `mvp_config` and its memory row)."""
         from uavdaa.guidance.mvp_kernel import mvp_config
+        from uavdaa.guidance.orca_kernel import orca_config
         from uavdaa.guidance.vo_kernel import vo_config
 
         if self.law[i] == LAW_MVP:
@@ -869,6 +882,8 @@ class _Packed:
             aux[i, M_SIZE] = int(np.count_nonzero(self.law[:i] == LAW_MVP))
         elif self.law[i] == LAW_VO:
             aux[i, :V_SIZE] = vo_config(law.params)
+        else:
+            aux[i, :O_SIZE] = orca_config(law.params)
 
     def baseline_memory(self):
         """MVP's pairs in resolution, a flag row per MVP vehicle over vehicle indices then zone indices."""
