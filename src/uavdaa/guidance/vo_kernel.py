@@ -60,7 +60,9 @@ def vo_decide(px, py, speed, gx, gy, nb_pos, nb_vel, poly_x, poly_y, poly_off, R
 
     An intruder farther than R0 + 1 m + (V + |v_i|) tau is skipped: no heading brings it within R0
     in the horizon, and (every free heading being decided by nearer ones) it cannot set the least
-    violation either, so the result is that of the full sum.
+    violation either, so the result is that of the full sum. The headings are tried in search order
+    and the search stops at the first free one; the miss distances of every heading are computed
+    only when none is free.
     """
     R_way = math.hypot(gx - px, gy - py)
     theta_way = math.atan2(gy - py, gx - px)
@@ -88,35 +90,50 @@ def vo_decide(px, py, speed, gx, gy, nb_pos, nb_vel, poly_x, poly_y, poly_off, R
             nearest = abs(dist)
             _, qx, qy = distance_kernel(px, py, xs, ys)
             escape = math.atan2(qy - py, qx - px) if inside else math.atan2(py - qy, px - qx)
-    intr_blocked = np.zeros(H, dtype=np.bool_)
-    worst = np.full(H, np.inf)
-    for q in range(nb_pos.shape[0]):
+    # the intruders within reach, relative to the own ship
+    m = nb_pos.shape[0]
+    rel = np.empty((m, 4))
+    k = 0
+    for q in range(m):
         rx = nb_pos[q, 0] - px
         ry = nb_pos[q, 1] - py
         vx = nb_vel[q, 0]
         vy = nb_vel[q, 1]
         if math.hypot(rx, ry) > R0 + 1.0 + (speed + math.hypot(vx, vy)) * tau:
             continue
-        for h in range(H):
-            d, closing = miss_kernel(cand[h], speed, rx, ry, vx, vy, tau)
-            if closing:
-                if d < R0:
-                    intr_blocked[h] = True
-                if d < worst[h]:
-                    worst[h] = d
-    first = -1
+        rel[k, 0] = rx
+        rel[k, 1] = ry
+        rel[k, 2] = vx
+        rel[k, 3] = vy
+        k += 1
+    # the first heading in search order outside every cone (the search stops there)
     for h in range(H):
-        if not (poly_blocked[h] or intr_blocked[h]):
-            first = h
-            break
-    if first == 0:
-        return wrap_scalar(theta_way), VO_CLEAR
-    if first > 0:
-        return wrap_scalar(cand[first]), VO_DEVIATING
+        if poly_blocked[h]:
+            continue
+        blocked = False
+        for q in range(k):
+            d, closing = miss_kernel(cand[h], speed, rel[q, 0], rel[q, 1], rel[q, 2], rel[q, 3], tau)
+            if closing and d < R0:
+                blocked = True
+                break
+        if not blocked:
+            if h == 0:
+                return wrap_scalar(theta_way), VO_CLEAR
+            return wrap_scalar(cand[h]), VO_DEVIATING
+    # none: the least violation outside the zones' cones (the largest smallest miss distance), else escape
     best = -1
+    best_d = -np.inf
     for h in range(H):
-        if not poly_blocked[h] and (best < 0 or worst[h] > worst[best]):
+        if poly_blocked[h]:
+            continue
+        worst = np.inf
+        for q in range(k):
+            d, closing = miss_kernel(cand[h], speed, rel[q, 0], rel[q, 1], rel[q, 2], rel[q, 3], tau)
+            if closing and d < worst:
+                worst = d
+        if best < 0 or worst > best_d:
             best = h
+            best_d = worst
     if best >= 0:
         return wrap_scalar(cand[best]), VO_LEAST
     return wrap_scalar(escape), VO_ESCAPE
