@@ -123,7 +123,8 @@ def test_unsupported_scenarios_are_refused():
     paper = load_scenario("paper")
     assert fleet_unsupported(paper) is None
     assert "kalman" in fleet_unsupported(paper, filter="kalman")
-    assert "'vo'" in fleet_unsupported(paper, method="vo")
+    assert "orca with zones" in fleet_unsupported(paper, method="orca")  # RVO2's obstacles are not ported
+    assert fleet_unsupported(paper, method="vo") is None and fleet_unsupported(paper, method="mvp") is None
     assert fleet_unsupported(paper, method="apf") is None and fleet_unsupported(paper, method="pso") is None
     with pytest.raises(ValueError, match="engine 'step'"):
         FleetStepper(load_scenario("paper"), filter="kalman")

@@ -35,6 +35,11 @@ APF and PSO (and subclasses of them), sensor dropouts with sparse sensing, PSO v
 dgc-coop with probability 'exact'. It keeps no decision records (``records`` is empty; the ownship's
 side switches are counted inside the loop), and ``compute_time`` apportions the measured wall time of the run to the vehicles
 by their numbers of decisions. See docs/performance.md.
+
+The dense-traffic baselines MVP, VO and ORCA fly here too (`_decide_baseline`, on the compiled cores
+their laws' ``command`` calls in the step loop: `mvp_kernel.mvp_decide`, whose pairs in resolution are
+kept as a flag row per MVP vehicle in ``net[23]``; `vo_kernel.vo_rate`; `orca_kernel.orca_decide`, the
+port of RVO2); ORCA only without zones in force (RVO2's obstacles are not ported). See docs/baselines.md.
 """
 from __future__ import annotations
 
@@ -700,7 +705,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     It flies DGC, DGC-coop, straight, APF and PSO (`uavdaa.DGC`, `DGCCoop`, `Straight`, `APF`, `PSO` objects or
     their names), cooperative vehicles with the intent network, departures over time, the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
-    filter, turn-rate limits and fleets of any size; not recorded trajectories, the Kalman filter,
+    filter, turn-rate limits and fleets of any size, and MVP, VO and ORCA (`_baseline_code`; ORCA without
+    zones in force, VO with an infinite horizon only with dense sensing); not recorded trajectories, the Kalman filter,
     other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`), PSO
     vehicles that depart later, nor dgc-coop with probability 'exact'.
     """
