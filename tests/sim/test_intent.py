@@ -224,3 +224,55 @@ def test_utm_ed269_zones_tile_the_published_sample():
         for pt in (v.start, v.goal):
             assert all(float(signed_distance(np.asarray(pt), np.asarray(o.vertices))) > sc.parameters.R0
                        for o in sc.obstacles)
+
+
+def test_convex_hull_is_scipys():
+    from scipy.spatial import ConvexHull
+
+    from uavdaa.scenario.builtin import convex_hull
+
+    rng = np.random.default_rng(7)
+    for n in (3, 5, 8, 20):
+        for _ in range(25):
+            pts = rng.uniform(-100.0, 100.0, (n, 2))
+            ours = convex_hull(pts)
+            ref = pts[ConvexHull(pts).vertices]  # counter-clockwise in 2-D
+            assert {tuple(p) for p in ours} == {tuple(p) for p in ref}
+            x, y = ours.T
+            assert 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)) == pytest.approx(ConvexHull(pts).volume)
+
+
+def _notch_flight(goal, law, engine):
+    # uav199 of utm:5 (seed 0, before the hull rule) in its tile's frame: from its start to a goal in the
+    # hangars' notch, 53 m from the zone but 13 m from its hull; no other traffic
+    from uavdaa.scenario.builtin import _paper
+
+    d = _paper()
+    d["vehicles"] = [{"id": "uav199", "start": [73.36, 521.18], "goal": goal, "speed": 14.0, "guidance": law,
+                      "sees": "all"}]
+    d["parameters"]["time_limit"] = 300.0
+    return simulate(scenario_from_dict(d), seed=0, engine=engine).metrics()
+
+
+@pytest.mark.parametrize("law", ["dgc", "dgc-coop"])
+def test_a_goal_in_a_zones_concave_pocket_is_never_reached_and_utm_draws_none(law):
+    from scipy.spatial import ConvexHull
+
+    from uavdaa.geometry.polygon import signed_distance
+    from uavdaa.scenario.builtin import _paper
+
+    hangars = np.array([o["vertices"] for o in _paper()["obstacles"] if o["name"] == "hangars"][0], dtype=float)
+    hull = hangars[ConvexHull(hangars).vertices]
+    pocket, outside = np.array([-13.23, -161.145]), np.array([-13.23, -220.0])
+    assert signed_distance(pocket, hangars) > 50.0 > signed_distance(pocket, hull)  # clear of the zone, not of its hull
+    assert signed_distance(outside, hull) > 50.0
+    for engine in ("step", "fleet"):
+        # alone, in 300 s (a straight flight of 57 s): the pocket's goal bearing is inside the zone's band
+        # from every side, so the vehicle circles; just outside the hull it arrives
+        assert not _notch_flight(list(pocket), law, engine)["fleet_arrived"]
+        assert _notch_flight(list(outside), law, engine)["fleet_arrived"]
+    sc = scenario_from_dict(utm(5.0))
+    hulls = [np.asarray(o.vertices)[ConvexHull(np.asarray(o.vertices)).vertices] for o in sc.obstacles]
+    for v in sc.vehicles:
+        for pt in (v.start, v.goal):
+            assert min(float(signed_distance(np.asarray(pt), h)) for h in hulls) > sc.parameters.R0

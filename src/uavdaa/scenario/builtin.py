@@ -168,7 +168,7 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
     origin-destination pair with its start a uniform fraction of the way along it; then flights
     depart over ``window`` s as a Poisson process at the rate that keeps the number in the air
     (Little's law: the number in the air over the mean flight time). Origins and destinations are
-    uniform in the square, outside the zones by R0 (``zones='paper'``: the paper's three zones tiled
+    uniform in the square, outside each zone's convex hull by R0 (``zones='paper'``: the paper's three zones tiled
     at 1250 m, 4 x 4 over 5 km; 'ed269': the zone of EUROCAE ED-269's published sample file, read by
     `uavdaa.scenario.importers.zones.read_ed269` about its centroid and tiled the same way, keeping its
     restriction and limits; 'none': open sky), with a straight flight of at least 500 m; an origin closer
@@ -202,7 +202,11 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
                     if "identifier" in o:
                         here["identifier"] = f"{o['identifier']} ({cx:+.0f}, {cy:+.0f})"
                     obstacles.append({**o, **here})
-    polys = [np.array(o["vertices"], dtype=float) for o in obstacles]
+    # endpoints are kept R0 clear of each zone's convex hull, not just of the zone: DGC's band of a zone
+    # (eqs. 7-9, `polygon_band`) is one arc of headings, the zone's hull as seen from the vehicle, so a
+    # goal in a concave pocket (the hangars' notch) has its bearing blocked from every side and is never
+    # reached (docs/algorithm.md, "utm over 5 km: what went wrong")
+    polys = [convex_hull(np.array(o["vertices"], dtype=float)) for o in obstacles]
 
     def free(pt):
         return all(float(signed_distance(pt, v)) > R0 for v in near(pt))
@@ -287,6 +291,26 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
         "obstacles": obstacles,
         "vehicles": vehicles,
     }
+
+
+def convex_hull(vertices):
+    """The convex hull of a polygon's ``(n, 2)`` vertices, counter-clockwise (Andrew's monotone chain)."""
+    import numpy as np
+
+    pts = sorted(set(map(tuple, np.asarray(vertices, dtype=float).tolist())))
+    if len(pts) < 3:
+        return np.array(pts, dtype=float)
+
+    def half(seq):
+        out = []
+        for q in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])) <= 0.0:
+                out.pop()
+            out.append(q)
+        return out
+
+    return np.array(half(pts)[:-1] + half(pts[::-1])[:-1], dtype=float)
 
 
 def _utm_tile(zones: str):
