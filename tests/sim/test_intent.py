@@ -275,4 +275,25 @@ def test_a_goal_in_a_zones_concave_pocket_is_never_reached_and_utm_draws_none(la
     hulls = [np.asarray(o.vertices)[ConvexHull(np.asarray(o.vertices)).vertices] for o in sc.obstacles]
     for v in sc.vehicles:
         for pt in (v.start, v.goal):
-            assert min(float(signed_distance(np.asarray(pt), h)) for h in hulls) > sc.parameters.R0
+            assert (min(float(signed_distance(np.asarray(pt), h)) for h in hulls)
+                    > sc.parameters.R0 + sc.parameters.capture_radius)
+
+
+def _edge_flight(start_x, clearance):
+    # uav515 of utm:5 (seed 0, hull rule at R0 only) in its tile's frame: a goal `clearance` m north of the
+    # hangars' straight top edge (y = 30), approached from the north
+    from uavdaa.scenario.builtin import _paper
+
+    d = _paper()
+    d["vehicles"] = [{"id": "uav515", "start": [start_x, 600.0], "goal": [56.5, 30.0 + clearance], "speed": 14.0,
+                      "guidance": "dgc", "sees": "all"}]
+    d["parameters"]["time_limit"] = 300.0
+    return simulate(scenario_from_dict(d), seed=0, engine="fleet").metrics()["fleet_arrived"]
+
+
+def test_a_goal_within_R0_plus_the_capture_radius_of_an_edge_is_circled_and_utm_draws_none():
+    # the zone's band is dropped only when R_way + capture < dist - R0; flying at the edge, dist = c + R_way,
+    # so the goal's bearing (into the zone's R0 margin past the goal) stays blocked unless c > R0 + capture
+    R0, cap = 50.0, 5.0
+    assert not _edge_flight(-100.0, 54.0) and not _edge_flight(0.0, R0 + cap - 1.0)  # traced: 54.0 m
+    assert _edge_flight(-100.0, R0 + cap + 0.5) and _edge_flight(0.0, R0 + cap + 0.5)

@@ -168,8 +168,9 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
     origin-destination pair with its start a uniform fraction of the way along it; then flights
     depart over ``window`` s as a Poisson process at the rate that keeps the number in the air
     (Little's law: the number in the air over the mean flight time). Origins and destinations are
-    uniform in the square, outside each zone's convex hull by R0 (``zones='paper'``: the paper's three zones tiled
-    at 1250 m, 4 x 4 over 5 km; 'ed269': the zone of EUROCAE ED-269's published sample file, read by
+    uniform in the square, outside each zone's convex hull by R0 plus the capture radius (so that DGC
+    can reach them: docs/algorithm.md, "utm over 5 km") (``zones='paper'``: the paper's three zones
+    tiled at 1250 m, 4 x 4 over 5 km; 'ed269': the zone of EUROCAE ED-269's published sample file, read by
     `uavdaa.scenario.importers.zones.read_ed269` about its centroid and tiled the same way, keeping its
     restriction and limits; 'none': open sky), with a straight flight of at least 500 m; an origin closer
     than 2 R0 to any other flight in the air at its departure (flying straight) is drawn again. All
@@ -202,20 +203,23 @@ def utm(density: float, *, seed: int = 0, window: float = 600.0, zones: str = "p
                     if "identifier" in o:
                         here["identifier"] = f"{o['identifier']} ({cx:+.0f}, {cy:+.0f})"
                     obstacles.append({**o, **here})
-    # endpoints are kept R0 clear of each zone's convex hull, not just of the zone: DGC's band of a zone
-    # (eqs. 7-9, `polygon_band`) is one arc of headings, the zone's hull as seen from the vehicle, so a
-    # goal in a concave pocket (the hangars' notch) has its bearing blocked from every side and is never
-    # reached (docs/algorithm.md, "utm over 5 km: what went wrong")
+    # endpoints are kept R0 + capture radius clear of each zone's convex hull, not R0 of the zone: DGC's
+    # band of a zone (eqs. 7-9, `polygon_band`) is one arc of headings, the zone's hull as seen from the
+    # vehicle, so a goal in a concave pocket (the hangars' notch) has its bearing blocked from every side;
+    # and the band is dropped near the goal only when the goal is nearer than the zone's R0 margin less
+    # the capture radius, so a goal within R0 + capture radius of a straight edge, approached towards the
+    # edge, keeps its bearing blocked: both are circled, never reached (docs/algorithm.md, "utm over 5 km")
     polys = [convex_hull(np.array(o["vertices"], dtype=float)) for o in obstacles]
+    clear = R0 + float(_paper()["parameters"]["capture_radius"])
 
     def free(pt):
-        return all(float(signed_distance(pt, v)) > R0 for v in near(pt))
+        return all(float(signed_distance(pt, v)) > clear for v in near(pt))
 
     boxes = np.array([[v[:, 0].min(), v[:, 1].min(), v[:, 0].max(), v[:, 1].max()] for v in polys]).reshape(-1, 4)
 
-    def near(pt):  # the zones whose bounding box is within R0 of the point
-        hit = ((boxes[:, 0] - R0 <= pt[0]) & (pt[0] <= boxes[:, 2] + R0) & (boxes[:, 1] - R0 <= pt[1])
-               & (pt[1] <= boxes[:, 3] + R0))
+    def near(pt):  # the zones whose bounding box is within the clearance of the point
+        hit = ((boxes[:, 0] - clear <= pt[0]) & (pt[0] <= boxes[:, 2] + clear) & (boxes[:, 1] - clear <= pt[1])
+               & (pt[1] <= boxes[:, 3] + clear))
         return [polys[j] for j in np.flatnonzero(hit)]
 
     def od():
