@@ -173,8 +173,6 @@ def test_the_fleet_engine_refuses_by_name():
     class MyDGC(DGC):
         name = "mydgc"
 
-    with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\): orca with zones in force"):
-        simulate(paper, method="orca", engine="fleet")
     with pytest.raises(ValueError, match="vehicles\\[0\\] \\('ownship'\\) flies 'mydgc'"):
         simulate(paper, method=MyDGC(), engine="fleet")
     with pytest.raises(ValueError, match="filter 'kalman'"):
@@ -182,7 +180,7 @@ def test_the_fleet_engine_refuses_by_name():
     assert "flies 'mydgc'" in fleet_unsupported(paper, method=MyDGC())
     big = load_scenario("ring:80", overrides=["parameters.sensor.dropout=0.1"])
     assert "dropout" in fleet_unsupported(big)
-    assert simulate(paper, method="orca", engine="auto", record_decisions=False).engine == "step"
+    assert simulate(paper, method="orca", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, method="vo", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, method="apf", engine="auto", record_decisions=False).engine == "fleet"
     assert simulate(paper, engine="auto", record_decisions=False).engine == "fleet"
@@ -250,17 +248,15 @@ def baseline_scenarios(draw):
     d = draw(scenarios())
     for v in d["vehicles"]:
         v["guidance"] = draw(st.sampled_from(BASELINES + ("dgc", "straight")))
-    if any(v["guidance"] == "orca" for v in d["vehicles"]):
-        d["obstacles"] = []  # the fleet stepper flies ORCA without zones (RVO2's obstacles are not ported)
     return d
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(d=baseline_scenarios(), seed=st.integers(0, 2**31 - 1))
 def test_the_dense_baselines_fly_alike(d, seed):
-    """MVP (with its pairs in resolution kept between decisions), VO and ORCA (the port of RVO2) beside DGC
-    and straight vehicles, zones (without ORCA), noise, dropouts and filters: the same trajectories on both
-    engines."""
+    """MVP (with its pairs in resolution kept between decisions), VO and ORCA (the port of RVO2, the zones
+    its obstacles) beside DGC and straight vehicles, zones, noise, dropouts and filters: the same
+    trajectories on both engines."""
     try:
         sc = scenario_from_dict(d)
     except ValueError:
@@ -285,8 +281,6 @@ def test_the_dense_baselines_fly_alike_on_a_ring_with_zones(method, over):
          "vehicles": [{"id": f"v{i}", "start": [450 * math.cos(a), 450 * math.sin(a)],
                        "goal": [-450 * math.cos(a), -450 * math.sin(a)], "speed": 14.0}
                       for i, a in enumerate(np.linspace(0.1, 2 * math.pi + 0.1, 10, endpoint=False))]}
-    if method == "orca":
-        d["obstacles"] = []
     sc = scenario_from_dict(d)
     kw = dict(method=method, law_overrides=over, seed=7)
     e = simulate(sc, engine="step", **kw)
@@ -296,3 +290,30 @@ def test_the_dense_baselines_fly_alike_on_a_ring_with_zones(method, over):
     _same(e.metrics(), f.metrics())
     if method == "mvp":
         assert {"resolving", "holding", "navigating"} <= {r.mode for r in e.records}
+
+
+@pytest.mark.parametrize("clockwise", [False, True])
+def test_orca_flies_among_zones_alike(clockwise):
+    """A fleet on ORCA crossing between a concave (L-shaped) zone and a box, whose edges RVO2's obstacle
+    k-d tree splits, given clockwise or counter-clockwise: the same trajectories on both engines (the
+    fleet stepper's port of RVO2's obstacles is pyrvo's), and the zones change the flight."""
+    ell = [[-60, 40], [140, 40], [140, 100], [0, 100], [0, 240], [-60, 240]]
+    box = _box(-40, -150, 90, 70, 0.5)
+    if clockwise:
+        ell, box = ell[::-1], box[::-1]
+    d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {"time_limit": 150.0, "sensor": {"sigma": 10.0}},
+         "obstacles": [{"name": "ell", "vertices": ell}, {"name": "box", "vertices": box}],
+         "vehicles": [{"id": f"v{i}", "start": [450 * math.cos(a), 450 * math.sin(a)],
+                       "goal": [-450 * math.cos(a), -450 * math.sin(a)], "speed": 14.0, "guidance": "orca"}
+                      for i, a in enumerate(np.linspace(0.3, 2 * math.pi + 0.3, 8, endpoint=False))]}
+    sc = scenario_from_dict(d)
+    assert fleet_unsupported(sc) is None
+    e = simulate(sc, engine="step", seed=3)
+    f = simulate_fleet(sc, record=True, sensing="dense", seed=3)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    _same(e.metrics(), f.metrics())
+    d["obstacles"] = []
+    free = simulate_fleet(scenario_from_dict(d), record=True, sensing="dense", seed=3)
+    assert not np.array_equal(free.positions, f.positions)
+    assert np.nanmin(f.distance_obstacles) > 0.0  # the ownship stays out of the zones

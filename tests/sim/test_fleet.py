@@ -123,7 +123,7 @@ def test_unsupported_scenarios_are_refused():
     paper = load_scenario("paper")
     assert fleet_unsupported(paper) is None
     assert "kalman" in fleet_unsupported(paper, filter="kalman")
-    assert "orca with zones" in fleet_unsupported(paper, method="orca")  # RVO2's obstacles are not ported
+    assert fleet_unsupported(paper, method="orca") is None  # the zones as RVO2's obstacles, ported
     assert fleet_unsupported(paper, method="vo") is None and fleet_unsupported(paper, method="mvp") is None
     assert fleet_unsupported(paper, method="apf") is None and fleet_unsupported(paper, method="pso") is None
     with pytest.raises(ValueError, match="engine 'step'"):

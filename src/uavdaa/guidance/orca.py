@@ -1,13 +1,16 @@
-"""ORCA (optimal reciprocal collision avoidance) through RVO2's Python bindings, on the paper's vehicles.
+"""ORCA (optimal reciprocal collision avoidance) as RVO2 computes it, on the paper's vehicles.
 
-A dense-traffic baseline (docs/baselines.md). At every decision the own ship builds an RVO2
-simulation (``pyrvo``, the optional extra ``uavdaa[orca]``) of itself and the intruders it
-recognises (within ``recognition_range_intruder``, at their perceived positions and velocities,
-each preferring to keep its velocity), with the zones it recognises as RVO2 obstacles, and lets
-RVO2 take one step of ``dt``: the own ship's new velocity is ORCA's, the velocity closest to its
-preferred one (``speed`` towards the waypoint) in the intersection of the half-planes of the
-reciprocal velocity obstacles over ``time_horizon`` (van den Berg, Guy, Lin and Manocha 2011).
-Every agent has the radius R0 / 2, so ORCA keeps the centres R0 apart when both sides apply it.
+A dense-traffic baseline (docs/baselines.md). At every decision the own ship takes the velocity
+RVO2 would give it in a simulation of itself and the intruders it recognises (within
+``recognition_range_intruder``, at their perceived positions and velocities, each preferring to
+keep its velocity), with the zones it recognises as RVO2 obstacles, after one step of ``dt``:
+ORCA's velocity, the one closest to its preferred one (``speed`` towards the waypoint) in the
+intersection of the half-planes of the reciprocal velocity obstacles over ``time_horizon`` and of
+the zones over ``time_horizon_obstacles`` (van den Berg, Guy, Lin and Manocha 2011). The
+decision is computed by the compiled port of RVO2 (`uavdaa.guidance.orca_kernel`, the fleet
+stepper's too), which equals RVO2 itself (``pyrvo``, the optional extra ``uavdaa[orca]``, that
+`rvo2_velocity` drives) to the bit. Every agent has the radius R0 / 2, so ORCA keeps the centres
+R0 apart when both sides apply it, and the own ship's centre R0 / 2 from a zone.
 
 The vehicles keep their speed (a unicycle at constant speed, like every law here): the law takes
 the direction of ORCA's velocity as the heading to fly and commands ``u = W(theta - phi) / dt``,
@@ -25,11 +28,9 @@ import math
 
 import numpy as np
 
-from uavdaa.geometry.angles import wrap_angle
-from uavdaa.geometry.polygon import distance_kernel
 from uavdaa.guidance.base import Command, DecisionRecord, LawBase, OwnState, Perception, law_config, require_positive
 from uavdaa.guidance.orca_kernel import STATUSES as ORCA_STATUSES
-from uavdaa.guidance.orca_kernel import orca_config, orca_decide
+from uavdaa.guidance.orca_kernel import orca_config, orca_decide, zone_obstacles
 
 
 def _pyrvo():
@@ -110,50 +111,39 @@ class ORCA(LawBase):
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
         """Heading rate (rad/s) towards the heading of ORCA's velocity, with its `ORCARecord`.
 
-        Without zones in range the decision is the compiled port of RVO2 (`orca_kernel.orca_decide`,
-        RVO2's velocity to the bit, the one the fleet stepper calls); with zones, RVO2 itself (pyrvo)."""
+        The decision is the compiled port of RVO2 (`orca_kernel.orca_decide`, RVO2's velocity to the
+        bit among intruders and zones, the one the fleet stepper calls); `rvo2_velocity` asks RVO2
+        itself (pyrvo) for the same velocity."""
         p = self.params
         rc = p["recognition_range_intruder"]
         ids = world.intruder_ids
         rel = world.intruder_positions - own.position
         near_idx = np.flatnonzero(np.hypot(rel[:, 0], rel[:, 1]) < rc)
         near = tuple(ids[q] if q < len(ids) else f"intruder {q}" for q in near_idx)
-        obstacles = self._obstacles(own, world)
-        if not obstacles:
-            u, target, nvx, nvy, status, _ = orca_decide(
-                float(own.position[0]), float(own.position[1]), float(own.heading), float(own.speed),
-                float(own.goal[0]), float(own.goal[1]),
-                np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2)),
-                np.ascontiguousarray(np.asarray(world.intruder_velocities, dtype=float).reshape(-1, 2)),
-                orca_config(p))
-            u = float(u)
-            record = ORCARecord(own.time, u, ORCA_STATUSES[status], float(target), math.hypot(nvx, nvy), near)
-            return Command(u, record, None)
-        nv, pref = rvo2_velocity(p, own, world, near_idx, obstacles)
-        V = float(own.speed)
-        s = math.hypot(nv[0], nv[1])
-        target = math.atan2(nv[1], nv[0]) if s > 1e-6 else own.heading
-        u = float(wrap_angle(target - own.heading)) / p["dt"]
-        u = self.clamp(u)
-        resolving = math.hypot(nv[0] - pref[0], nv[1] - pref[1]) > 1e-3 * max(V, 1.0)
-        record = ORCARecord(own.time, u, "resolving" if resolving else "clear", target, s, near)
+        poly = world.polygons
+        u, target, nvx, nvy, status, _ = orca_decide(
+            float(own.position[0]), float(own.position[1]), float(own.heading), float(own.speed),
+            float(own.goal[0]), float(own.goal[1]),
+            np.ascontiguousarray(np.asarray(world.intruder_positions, dtype=float).reshape(-1, 2)),
+            np.ascontiguousarray(np.asarray(world.intruder_velocities, dtype=float).reshape(-1, 2)),
+            *_polygon_arrays(poly), orca_config(p))
+        u = float(u)
+        record = ORCARecord(own.time, u, ORCA_STATUSES[status], float(target), math.hypot(nvx, nvy), near)
         return Command(u, record, None)
 
-    def _obstacles(self, own, world):
-        """The zones the own ship recognises, as RVO2 obstacles (counter-clockwise, in its frame)."""
-        o = np.asarray(own.position, dtype=float)
-        rc = self.params["recognition_range_intruder"]
-        poly = world.polygons
-        out = []
-        for j in range(len(poly)):
-            lo, hi = poly.offsets[j], poly.offsets[j + 1]
-            d, _, _ = distance_kernel(o[0], o[1], poly.x[lo:hi], poly.y[lo:hi])
-            if d < max(poly.recognition_range[j], rc):
-                verts = [(float(a - o[0]), float(b - o[1])) for a, b in zip(poly.x[lo:hi], poly.y[lo:hi])]
-                if _signed_area(verts) < 0:
-                    verts = verts[::-1]  # RVO2 wants counter-clockwise obstacles
-                out.append(verts)
-        return out
+    def zone_obstacles(self, own, world):
+        """The zones the own ship recognises, as RVO2 obstacles (counter-clockwise, in its frame): those
+        whose boundary is nearer than max(their recognition range, ``recognition_range_intruder``), the
+        polygons themselves (no margin: the own ship's radius R0 / 2 keeps its centre R0 / 2 off them)."""
+        ox, oy, off = zone_obstacles(float(own.position[0]), float(own.position[1]), *_polygon_arrays(world.polygons),
+                                     float(self.params["recognition_range_intruder"]))
+        return [list(zip(ox[lo:hi].tolist(), oy[lo:hi].tolist())) for lo, hi in zip(off[:-1], off[1:])]
+
+
+def _polygon_arrays(poly):
+    return (np.ascontiguousarray(poly.x, dtype=float), np.ascontiguousarray(poly.y, dtype=float),
+            np.ascontiguousarray(poly.offsets, dtype=np.int64), np.ascontiguousarray(poly.recognition_range,
+                                                                                     dtype=float))
 
 
 def rvo2_velocity(params, own, world, near_idx, obstacles=()):
@@ -187,10 +177,6 @@ def rvo2_velocity(params, own, world, near_idx, obstacles=()):
         sim.process_obstacles()
     sim.do_step()
     return sim.get_agent_velocity(0).to_tuple(), pref
-
-
-def _signed_area(verts) -> float:
-    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(verts, verts[1:] + verts[:1]))
 
 
 __all__ = ["ORCA", "ORCARecord", "rvo2_velocity"]

@@ -39,7 +39,7 @@ by their numbers of decisions. See docs/performance.md.
 The dense-traffic baselines MVP, VO and ORCA fly here too (`_decide_baseline`, on the compiled cores
 their laws' ``command`` calls in the step loop: `mvp_kernel.mvp_decide`, whose pairs in resolution are
 kept as a flag row per MVP vehicle in ``net[23]``; `vo_kernel.vo_rate`; `orca_kernel.orca_decide`, the
-port of RVO2); ORCA only without zones in force (RVO2's obstacles are not ported). See docs/baselines.md.
+port of RVO2 with its obstacles, the zones). See docs/baselines.md.
 """
 from __future__ import annotations
 
@@ -392,7 +392,7 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
             continue
         if law[i] == LAW_MVP or law[i] == LAW_VO or law[i] == LAW_ORCA:
             cand += _decide_baseline(i, pos, heading, speed, goal, law[i], sees[i], u, A, poly_x, poly_y, poly_off,
-                                     indptr, idx, nb_pos, nb_vel, a, net[23])
+                                     poly_rc, indptr, idx, nb_pos, nb_vel, a, net[23])
             continue
         state[0] = pos[i, 0]
         state[1] = pos[i, 1]
@@ -506,12 +506,12 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
 
 
 @numba.njit(cache=True)
-def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, poly_y, poly_off, indptr, idx, nb_pos,
-                     nb_vel, a, mem):
+def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, poly_y, poly_off, poly_rc, indptr, idx,
+                     nb_pos, nb_vel, a, mem):
     """Vehicle i's decision with a dense-traffic baseline, the compiled core its law's ``command`` calls
     in the step loop: MVP (`mvp_decide`; its pairs in resolution kept in ``mem``, the row ``a[M_SIZE]``
     of flags over vehicle indices then zone indices), VO (`vo_rate`), ORCA (`orca_decide`, the port of
-    RVO2). Returns the intruders handed to it."""
+    RVO2, among the zones as RVO2's obstacles). Returns the intruders handed to it."""
     lo = indptr[i]
     hi = indptr[i + 1] if sees == SEES_ALL else lo
     J = 0 if sees == SEES_NONE else poly_off.shape[0] - 1
@@ -541,9 +541,10 @@ def _decide_baseline(i, pos, heading, speed, goal, code, sees, u, A, poly_x, pol
         ui, _, status = vo_rate(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1], nb_pos[lo:hi],
                                 nb_vel[lo:hi], poly_x, poly_y, po, a[:V_SIZE])
         resolving = status == VO_ESCAPE
-    else:  # LAW_ORCA, without zones (fleet_unsupported)
+    else:  # LAW_ORCA, the zones it sees as RVO2's obstacles
         ui, _, _, _, status, _ = orca_decide(pos[i, 0], pos[i, 1], heading[i], speed[i], goal[i, 0], goal[i, 1],
-                                             nb_pos[lo:hi], nb_vel[lo:hi], a[:O_SIZE])
+                                             nb_pos[lo:hi], nb_vel[lo:hi], poly_x, poly_y, po, poly_rc[:J],
+                                             a[:O_SIZE])
         resolving = status == ORCA_RESOLVING
     u[i] = ui
     if i == 0:
@@ -693,10 +694,8 @@ def _baseline_code(law):
     return {MVP: LAW_MVP, VelocityObstacle: LAW_VO, ORCA: LAW_ORCA}.get(type(law))
 
 
-def _baseline_refusal(code, law, sensing, n, n_zones):
+def _baseline_refusal(code, law, sensing, n):
     """Why the stepper cannot fly this baseline vehicle, or None."""
-    if code == LAW_ORCA and n_zones:
-        return "orca with zones in force (RVO2's obstacles are not ported; the step loop flies them with pyrvo)"
     if code == LAW_VO and math.isinf(law.params["time_horizon"]) and _sensing_mode(sensing, n) == "sparse":
         return "vo with an infinite time_horizon and sparse sensing (dense sensing, up to 64 vehicles, has it)"
     return None
@@ -726,8 +725,8 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
     It flies DGC, DGC-coop, straight, APF and PSO (`uavdaa.DGC`, `DGCCoop`, `Straight`, `APF`, `PSO` objects or
     their names), cooperative vehicles with the intent network, departures over time, the 'lowpass',
     'lowpass-predict' and 'none' filters, sensor dropouts (dense sensing), the altitude zone
-    filter, turn-rate limits and fleets of any size, and MVP, VO and ORCA (`_baseline_code`; ORCA without
-    zones in force, VO with an infinite horizon only with dense sensing); not recorded trajectories, the Kalman filter,
+    filter, turn-rate limits and fleets of any size, and MVP, VO and ORCA (`_baseline_code`; VO with an
+    infinite horizon only with dense sensing); not recorded trajectories, the Kalman filter,
     other laws, decision records, JSBSim vehicles or wind (`uavdaa.dynamics.fleet_refusal`), PSO
     vehicles that depart later, nor dgc-coop with probability 'exact'.
     """
@@ -757,7 +756,7 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
             return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): PSO with a departure time (the step loop plans at "
                     "the departure)")
         if code >= LAW_MVP:
-            why = _baseline_refusal(code, law, sensing, len(sc.vehicles), len(polygon_set(sc)))
+            why = _baseline_refusal(code, law, sensing, len(sc.vehicles))
             if why is not None:
                 return f"vehicles[{i}] ('{sc.vehicles[i].id}'): {why}"
         if code == LAW_DGC_COOP and law.probability == "exact":
