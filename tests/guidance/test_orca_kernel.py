@@ -134,7 +134,8 @@ def zone_cases(draw):
                dt=draw(st.sampled_from([0.1, 0.5])))
     x0, y0 = draw(st.floats(-2000, 2000)), draw(st.floats(-2000, 2000))
     spread = draw(st.sampled_from([60.0, 150.0, 400.0]))
-    zones = [draw(polygons(x0 + spread * draw(coord), y0 + spread * draw(coord))) for _ in range(draw(st.integers(1, 4)))]
+    n_zones = draw(st.integers(1, 4))
+    zones = [draw(polygons(x0 + spread * draw(coord), y0 + spread * draw(coord))) for _ in range(n_zones)]
     own = OwnState(position=np.array([x0, y0]), heading=draw(st.floats(-4.0, 4.0)),
                    speed=draw(st.sampled_from([10.0, 14.0, 20.0])),
                    goal=np.array([x0 + draw(st.floats(-900, 900)), y0 + draw(st.floats(-900, 900))]), time=0.0)
@@ -198,9 +199,10 @@ def test_the_port_builds_rvo2s_obstacles_and_finds_its_obstacle_neighbours(case)
     nbrs = obstacle_neighbors(pt, nxt, node_v, node_l, node_r, reach * reach)
     assert nbrs.tolist() == [sim.get_agent_obstacle_neighbor(0, k)
                              for k in range(sim.get_agent_num_obstacle_neighbors(0))]
-    nx, ny, _ = orca_new_velocity_among(f(vel[0]), f(vel[1]), f(pref[0]), f(pref[1]), f(V), f(r),
-                                        np.empty((0, 2), f), np.empty((0, 2), f), f(r), f(p["recognition_range_intruder"]),
-                                        p["max_neighbors"], f(p["time_horizon"]), f(p["dt"]), x, y, off, f(tho))
+    none = np.empty((0, 2), f)
+    nx, ny, _ = orca_new_velocity_among(f(vel[0]), f(vel[1]), f(pref[0]), f(pref[1]), f(V), f(r), none, none, f(r),
+                                        f(p["recognition_range_intruder"]), p["max_neighbors"], f(p["time_horizon"]),
+                                        f(p["dt"]), x, y, off, f(tho))
     assert (float(nx), float(ny)) == sim.get_agent_velocity(0).to_tuple()
 
 
@@ -233,8 +235,8 @@ def test_the_neighbour_edges_are_those_within_reach_seen_from_outside():
 
 
 def test_a_zone_ahead_turns_the_own_ship_as_rvo2_does():
-    """Straight at a square zone 60 m ahead (within 5 s at 14 m/s plus R0 / 2), alone: ORCA leaves the preferred velocity for the zone
-    (the obstacle line binds) and the port's velocity is RVO2's."""
+    """Straight at a square zone 60 m ahead (within 5 s at 14 m/s plus R0 / 2), alone: ORCA leaves the
+    preferred velocity for the zone (the obstacle line binds) and the port's velocity is RVO2's."""
     law = ORCA()
     own = OwnState(position=np.zeros(2), heading=0.0, speed=14.0, goal=np.array([800.0, 0.0]), time=0.0)
     zone = PolygonSet([[[60.0, -40.0], [140.0, -40.0], [140.0, 40.0], [60.0, 40.0]]])
