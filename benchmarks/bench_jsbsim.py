@@ -21,7 +21,10 @@ over 3.3 s first; `roll_in_rate`), '+kin+roll+lead5' the lead too; '+kin+rollid'
 identified from the aircraft's own step response (`uavdaa.dynamics.jsbsim.roll_in_time`: 5.3 s for
 the c172x, 4.6 s for the J3Cub), '+kin+rollid+lead5' with the lead (the roll-in's ramp starts from
 the aircraft's measured turn rate, `OwnState.turn_rate`); '+kin+rollid+rollout' (and '+lead5') the
-heading capture that anticipates the roll-out too (DGC's ``roll_out``). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+heading capture that anticipates the roll-out too (DGC's ``roll_out``); '+lag' adds DGC's
+``perception_lag`` = the sensor's low-pass tau (its exact lag on a constant velocity; none with
+'lowpass-predict'), '+turnrc' DGC's ``turn_recognition`` (the recognition range derived from the turn
+with its roll-in), 'unicycle-limited+kin+lag+turnrc' both on the limited unicycle (no roll-in). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -42,6 +45,7 @@ import numpy as np
 from uavdaa.envs.families import EncounterFamily
 from uavdaa.scenario.builtin import builtin_dict
 from uavdaa.scenario.flight import G
+from uavdaa.scenario.model import scenario_from_dict
 from uavdaa.sim.engine import simulate
 
 PAPER_SPEED = 14.0
@@ -114,6 +118,12 @@ def configs():
                                                             "law_knows_limit": True}
         yield aircraft, V, f"{aircraft}+kin+rollid+rollout+lead{LEAD:g}", {"model": "jsbsim", "aircraft": aircraft,
                                                                          "law_knows_limit": True}
+        # and the perception lag undone (DGC's perception_lag = the filter's tau), the recognition range
+        # derived from the turn (DGC's turn_recognition), each and both
+        for extra in ("+lag", "+turnrc", "+lag+turnrc"):
+            yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}", {"model": "jsbsim", "aircraft": aircraft,
+                                                                        "law_knows_limit": True}
+        yield aircraft, V, "unicycle-limited+kin+lag+turnrc", None
 
 
 def roll_in_rate(V, roll_rate_deg=ROLL_RATE_DEG):
@@ -142,9 +152,23 @@ def identified_roll_in(aircraft, V):
     return _IDENTIFIED[(aircraft, V)]
 
 
-def overrides(model, V, aircraft=None):
-    """DGC's parameters of a row's model at airspeed ``V`` (None: as built)."""
+def filter_lag(d):
+    """The low-pass filter's lag (s) of scenario dict ``d``'s sensor: its tau (`SensorParams.time_constant`),
+    by which it lags a constant velocity exactly (0 for a filter without lag)."""
+    p = scenario_from_dict(d).parameters
+    if p.sensor.filter != "lowpass":
+        return 0.0
+    return p.sensor.time_constant(p.dt)
+
+
+def overrides(model, V, aircraft=None, lag=0.0):
+    """DGC's parameters of a row's model at airspeed ``V`` (None: as built); ``lag`` the '+lag' rows'
+    perception_lag (s)."""
     o = {}
+    if "+lag" in model and lag > 0.0:
+        o["perception_lag"] = lag
+    if "+turnrc" in model:
+        o["turn_recognition"] = True
     if "+lead" in model:
         o["lead_time"] = LEAD
     if "+kin" in model:
@@ -181,7 +205,7 @@ def run(quick=False, start=None, count=None, models=None, sigma=None, progress=N
                 if model.startswith("unicycle-limited"):
                     d["parameters"]["turn_rate_limit"] = G * math.tan(math.radians(30.0)) / V
                 t0 = time.perf_counter()
-                res = simulate(d, seed=0, law_overrides=overrides(model, V, aircraft))
+                res = simulate(d, seed=0, law_overrides=overrides(model, V, aircraft, filter_lag(d)))
                 m = res.metrics()
                 resolving = [r for r in res.records if r.status == "resolving"]
                 rows.append({

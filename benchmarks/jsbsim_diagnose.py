@@ -76,7 +76,7 @@ def clear_share(P, vel, i, R0, V, r_max, a):
 def probe(seed, aircraft, model, air, perfect):
     V = B.AIRCRAFT[aircraft]
     d = scenario(seed, aircraft, model, air, perfect)
-    res = simulate(d, seed=0, law_overrides=B.overrides(model, V, aircraft))
+    res = simulate(d, seed=0, law_overrides=B.overrides(model, V, aircraft, B.filter_lag(d)))
     R0 = d["parameters"]["R0"]
     rc = d["parameters"]["recognition_range_intruder"]
     r_max = B.G * math.tan(math.radians(30.0)) / V
@@ -100,7 +100,7 @@ def probe(seed, aircraft, model, air, perfect):
 def timeline(seed, aircraft, model, air, perfect):
     V = B.AIRCRAFT[aircraft]
     d = scenario(seed, aircraft, model, air, perfect)
-    res = simulate(d, seed=0, law_overrides=B.overrides(model, V, aircraft))
+    res = simulate(d, seed=0, law_overrides=B.overrides(model, V, aircraft, B.filter_lag(d)))
     R0 = d["parameters"]["R0"]
     print(f"R0 {R0:g} m, min separation {res.metrics()['min_separation_m'] / R0:.3f} R0")
     recs = {round(r.time, 2): r for r in res.records}

@@ -197,7 +197,11 @@ def test_simulate_takes_a_scenario_not_a_name():
 @pytest.mark.parametrize("over", [{"kinematic_bands": True}, {"lead_time": 3.0},
                                   {"kinematic_bands": True, "lead_time": 3.0},
                                   {"kinematic_bands": True, "turn_accel_limit": 0.06},
-                                  {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True}])
+                                  {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True},
+                                  {"perception_lag": 2.0},
+                                  {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True,
+                                   "perception_lag": 1.0, "turn_recognition": True, "recognition_range_intruder": 150.0},
+                                  {"turn_recognition": True, "recognition_range_intruder": 120.0}])
 def test_kinematic_bands_and_lead_fly_alike(over):
     """DGC's kinematic bands and lead live in the compiled kernel: both engines fly them step for step."""
     d = {"format": "uavdaa-scenario/1", "name": "t", "parameters": {
@@ -215,6 +219,14 @@ def test_kinematic_bands_and_lead_fly_alike(over):
         np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
     plain = simulate(sc, engine="step", seed=4)
     assert not np.array_equal(plain.commands, e.commands)  # the options change the flight
+
+
+def test_turn_recognition_is_refused_with_sparse_sensing_by_name():
+    from uavdaa import load_scenario
+    sc = load_scenario("ring:5", overrides=["parameters.turn_rate_limit=0.2"])
+    over = {"turn_recognition": True}
+    assert fleet_unsupported(sc, law_overrides=over) is None
+    assert "turn_recognition with sparse sensing" in fleet_unsupported(sc, law_overrides=over, sensing="sparse")
 
 
 def test_the_roll_in_starts_from_the_turn_rate_on_both_engines(monkeypatch):

@@ -65,6 +65,18 @@ def test_no_noise_exact(n, sensing):
     assert_same_metrics(simulate(d, seed=7).metrics(), simulate_fleet(d, seed=7, sensing=sensing).metrics())
 
 
+@pytest.mark.parametrize("sensing", ["dense", "sparse"])
+def test_perception_lag_matches_engine_with_sparse_culling(sensing):
+    """DGC's perception_lag moves every estimate ahead by lag x velocity: sparse sensing's culling range
+    grows by that much, so with sigma 0 and a long filter lag both sensings fly the engine exactly."""
+    d = ring(9, sigma=0.0)
+    d["parameters"]["sensor"]["tau"] = 4.0  # the low-pass filter lags by 14 m/s x 4 s = 56 m
+    over = {"dgc": {"perception_lag": 4.0}}
+    e = simulate(d, seed=7, fleet_law_overrides=over)
+    assert_same_metrics(e.metrics(), simulate_fleet(d, seed=7, sensing=sensing, fleet_law_overrides=over).metrics())
+    assert e.metrics() != simulate(d, seed=7).metrics()
+
+
 @pytest.mark.parametrize("spec,kw", [
     ("head-on", {}),  # a 'straight' intruder that sees nothing
     ("crossing", {"method": "straight"}),

@@ -727,6 +727,79 @@ def _kin_path_clearance(rx, ry, vix, viy, Rb, V, phi, r_max, delta, t_end, a=0.0
 
 
 @numba.njit(cache=True)
+def _straight_reach(X0, y0, wx, wy, Rb):
+    """Sup over s >= 0 of X0 + wx s + sqrt(Rb^2 - (y0 + wy s)^2) while |y0 + wy s| < Rb (``0 <= y0 < Rb``,
+    ``wy >= 0``): the farthest point of the x-axis that the disc of radius Rb about the straight
+    (x0 + wx s, y0 + wy s) of `turn_recognition_range` covers (inf: it covers the x-axis for ever). The
+    function is concave in s; its stationary point is where y = Rb wx / |w|."""
+    if not (wy > 1e-12):
+        if wx > 0.0:
+            return np.inf
+        return X0 + math.sqrt(Rb * Rb - y0 * y0)
+    s_end = (Rb - y0) / wy
+    s = (Rb * wx / math.hypot(wx, wy) - y0) / wy
+    s = min(max(s, 0.0), s_end)
+    y = min(y0 + wy * s, Rb)
+    return X0 + wx * s + math.sqrt(max(Rb * Rb - y * y, 0.0))
+
+
+@numba.njit(cache=True)
+def turn_recognition_range(V, Vi, Rb, r_max, a=0.0):
+    """Least initial range (m) of a head-on encounter from which a turn keeps the separation Rb.
+
+    The own ship flies at ``V`` (m/s) from the origin along +x, the intruder at ``Vi`` (m/s) straight at
+    it along the x-axis from range R. The own ship turns (either way, by symmetry to the left) at
+    ``r_max`` (rad/s), its rate first ramped from wings level at ``a`` rad/s^2 (the roll-in, 0: at
+    once), by some d in (0, pi], then flies straight. In the intruder's frame the own path is
+    m(t) = p(t) + (Vi t, 0), whose lateral offset p_y(t) grows monotonically (d <= pi), so the
+    intruder's start (R, 0) is kept Rb away for ever exactly when R is beyond the farthest point of
+    the x-axis covered by the discs of radius Rb about m(t): sup over t with p_y(t) < Rb of
+    m_x(t) + sqrt(Rb^2 - p_y(t)^2). The range returned is the least of that over d: the turn is
+    sampled every `KIN_TURN_STEP` of heading (each sample a candidate end of the turn, the straight
+    after it in closed form, `_straight_reach`), the crossing of p_y = Rb bisected; the samples between
+    miss the supremum by at most (V + Vi) times the time between them (a few metres at airliner-free
+    speeds). inf when no turn clears (an intruder faster than the own ship that it cannot outturn)."""
+    if not (V > 0.0) or not (r_max > 0.0) or not (Rb > 0.0):
+        return np.inf
+    n = int(math.ceil(math.pi / KIN_TURN_STEP))
+    x = 0.0
+    y = 0.0
+    t = 0.0
+    head = 0.0
+    T = r_max / a if a > 0.0 else 0.0
+    reach = Rb  # the disc about the start covers up to Rb
+    best = _straight_reach(0.0, 0.0, V + Vi, 0.0, Rb)  # d = 0: the straight at once
+    for k in range(1, n + 1):
+        D = k * math.pi / n
+        t1 = _kin_time(D, r_max, a)
+        if a > 0.0 and t < T:  # the ramp's part of [t, t1], then the arc's
+            te = min(t1, T)
+            ex, ey = _ramp_integral(V, 0.0, 1.0, a, t, te)
+            fx, fy = _turn_offset(V, 0.5 * a * te * te, r_max, t1 - te) if t1 > te else (0.0, 0.0)
+            nx, ny = x + ex + fx, y + ey + fy
+        else:
+            ex, ey = _turn_offset(V, head, r_max, t1 - t)
+            nx, ny = x + ex, y + ey
+        if ny >= Rb:  # laterally clear during this piece of the turn: bisect the crossing
+            lo = t
+            hi = t1
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                _, my = _ramped_offset(V, 0.0, r_max, a, mid)
+                if my >= Rb:
+                    hi = mid
+                else:
+                    lo = mid
+            cx, _ = _ramped_offset(V, 0.0, r_max, a, hi)
+            reach = max(reach, cx + Vi * hi)
+            return min(best, reach)  # every later end of the turn has this turn's reach
+        x, y, t, head = nx, ny, t1, D
+        reach = max(reach, x + Vi * t + math.sqrt(Rb * Rb - y * y))
+        best = min(best, max(reach, _straight_reach(x + Vi * t, y, V * math.cos(D) + Vi, V * math.sin(D), Rb)))
+    return best
+
+
+@numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
                     b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0, a_kin=0.0,
                     r0_kin=0.0):
@@ -800,7 +873,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                   int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
-                  rec_time=0.0, r_kin=0.0, a_kin=0.0, r0_kin=0.0):
+                  rec_time=0.0, r_kin=0.0, a_kin=0.0, r0_kin=0.0, rec_turn=0.0, rec_turn_a=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -814,7 +887,10 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     is at most that far ahead (recognition by time, as DAIDALUS's look-ahead). ``r_kin`` > 0 (rad/s):
     the 2-D bands of the intruders and the zones are the kinematic bands of that turn-rate limit
     (`kinematic_band`), with the roll-in ``a_kin`` (rad/s^2; 0 none) from the own current turn rate
-    ``r0_kin`` (rad/s); 0 the instantaneous bands of the paper.
+    ``r0_kin`` (rad/s); 0 the instantaneous bands of the paper. ``rec_turn`` > 0 (rad/s): recognition
+    from the turn, an intruder beyond ``int_rc`` whose range is closing is also recognised within
+    `turn_recognition_range` of the own speed, its perceived speed, R0, the turn-rate limit
+    ``rec_turn`` and the roll-in ``rec_turn_a`` (rad/s^2; 0 none).
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
@@ -855,13 +931,15 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
         ry = int_pos[i, 1] - py
         R = math.hypot(rx, ry)
         if not (R < int_rc):
-            if not (rec_time > 0.0):
+            if not (rec_time > 0.0) and not (rec_turn > 0.0):
                 continue
             qx = int_vel[i, 0] - V * math.cos(phi)
             qy = int_vel[i, 1] - V * math.sin(phi)
             q2 = qx * qx + qy * qy
             rq = rx * qx + ry * qy
-            if not (q2 > 0.0 and rq < 0.0 and -rq / q2 <= rec_time):
+            by_time = rec_time > 0.0 and q2 > 0.0 and rq < 0.0 and -rq / q2 <= rec_time
+            if not by_time and not (rec_turn > 0.0 and rq < 0.0 and R < turn_recognition_range(
+                    V, math.hypot(int_vel[i, 0], int_vel[i, 1]), R0, rec_turn, rec_turn_a)):
                 continue
         o_rec[i] = True
         s = int_s[i]
@@ -991,8 +1069,12 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT) = range(17)
-CFG_SIZE = 17
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT, CFG_PLAG, CFG_TURN_RC) = range(19)
+CFG_SIZE = 19
+# CFG_PLAG: DGC's perception_lag (s): every perceived intruder is first moved along its perceived
+# velocity by this time, p_i + v_i CFG_PLAG (the low-pass filter's lag undone); 0 as perceived.
+# CFG_TURN_RC: 1 recognition from the turn (`turn_recognition_range` with CFG_RMAX and, with
+# CFG_KINEMATIC, CFG_ACCEL); 0 by CFG_RC (and CFG_LOOKAHEAD) alone.
 # CFG_ROLLOUT: 1 the heading capture anticipates the roll-out (read with CFG_ACCEL > 0): the command
 # is computed from psi - r |r| / (2 CFG_ACCEL), r the own current turn rate (state[6]), the heading
 # still turned while the rate ramps back to zero at CFG_ACCEL; 0 from psi (the paper's eq. 14).
@@ -1118,6 +1200,15 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     side_rule = int(cfg[CFG_SIDE_RULE])
     N = int_pos.shape[0]
     lead = cfg[CFG_LEAD]
+    plag = cfg[CFG_PLAG]
+    if plag > 0.0 and N > 0:
+        # the perception lag undone: every intruder moved along its perceived velocity by `plag` s
+        # (docs/dynamics.md; the paper's low-pass filter lags a constant velocity by exactly its tau)
+        cur = np.empty((N, 2))
+        for i in range(N):
+            cur[i, 0] = int_pos[i, 0] + int_vel[i, 0] * plag
+            cur[i, 1] = int_pos[i, 1] + int_vel[i, 1] * plag
+        int_pos = cur
     if lead > 0.0 and N > 0 and not (int_vert.shape[0] == N):
         # the lead (2-D): every intruder where it will be relative to the own ship after `lead` s of
         # both holding their velocities (docs/dynamics.md)
@@ -1131,7 +1222,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     (b_s, b_l, b_o, o_Rlo, o_Rhi, o_Rb, o_clear, o_rec, o_P, o_Rp, o_inside, o_ahead, nb_int, o_ta,
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
-                           cfg[CFG_LOOKAHEAD], r_kin, a_kin, r0_kin)
+                           cfg[CFG_LOOKAHEAD], r_kin, a_kin, r0_kin, r_max if cfg[CFG_TURN_RC] > 0.5 else 0.0,
+                           a_kin)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way

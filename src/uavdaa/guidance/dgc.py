@@ -20,6 +20,7 @@ from uavdaa.guidance._kernel import (
     CFG_LEAD,
     CFG_LOOKAHEAD,
     CFG_MARGIN,
+    CFG_PLAG,
     CFG_PROB,
     CFG_R0,
     CFG_RC,
@@ -28,6 +29,7 @@ from uavdaa.guidance._kernel import (
     CFG_SIDE_RULE,
     CFG_SIZE,
     CFG_SQUEEZE,
+    CFG_TURN_RC,
     CLEAR,
     ESCAPE,
     INSIDE,
@@ -286,6 +288,21 @@ class DGC(LawBase):
         r the own turn rate (``OwnState.turn_rate``): the heading the vehicle still turns while its
         rate ramps back to zero at a, so it rolls out before the target instead of overshooting it.
         False (the default) is eq. (14) as it is. The fleet stepper flies it (the compiled kernel's).
+    perception_lag : float
+        Lag (s) of the perception to undo: every perceived intruder is first moved along its perceived
+        velocity, p_i + v_i perception_lag, before recognition and the bands. The paper's low-pass filter
+        (x <- x + alpha (z - x), alpha = dt / (tau + dt)) lags a target flying at constant velocity v
+        by exactly v tau, so perception_lag = tau (`uavdaa.scenario.model.SensorParams.time_constant`)
+        recognises and bands from the lag-compensated estimate (docs/dynamics.md). 0 (the default) is
+        the perception as it is. In the compiled kernel, so the fleet stepper flies it too.
+    turn_recognition : bool
+        Recognition range derived from the turn, for a vehicle with ``turn_rate_limit``: an intruder whose
+        range is closing is also recognised within the least range of a head-on encounter (the
+        intruder at its perceived speed) from which a turn at r_max, with the roll-in
+        ``turn_accel_limit`` from wings level when given, still keeps R0
+        (`uavdaa.guidance._kernel.turn_recognition_range`), when that is beyond
+        ``recognition_range_intruder``. False (the default) is the range alone. The fleet stepper
+        flies it with dense sensing (sparse sensing refuses it by name).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -330,6 +347,8 @@ class DGC(LawBase):
     kinematic_bands: bool = False
     turn_accel_limit: float | None = None
     roll_out: bool = False
+    perception_lag: float = 0.0
+    turn_recognition: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -341,7 +360,7 @@ class DGC(LawBase):
         if p["side_rule"] not in ("waypoint", "heading"):
             raise ValueError(f"side_rule: must be 'waypoint' or 'heading', got {p['side_rule']!r}")
         require_positive(p, ("K", "R0", "recognition_range_intruder", "dt"))
-        for key in ("lead_time", "hold_time"):
+        for key in ("lead_time", "hold_time", "perception_lag"):
             lt = p[key]
             if isinstance(lt, bool) or not isinstance(lt, (int, float)) or not 0.0 <= lt < float("inf"):
                 raise ValueError(f"{key}: must be a non-negative number of seconds, got {lt!r}")
@@ -358,6 +377,10 @@ class DGC(LawBase):
             raise ValueError(f"roll_out: must be true or false, got {p['roll_out']!r}")
         if p["roll_out"] and p["turn_accel_limit"] is None:
             raise ValueError("roll_out: the roll-out is anticipated at turn_accel_limit; set it too")
+        if not isinstance(p["turn_recognition"], bool):
+            raise ValueError(f"turn_recognition: must be true or false, got {p['turn_recognition']!r}")
+        if p["turn_recognition"] and p["turn_rate_limit"] is None:
+            raise ValueError("turn_recognition: the recognition range is derived from the turn; set turn_rate_limit")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -382,6 +405,8 @@ class DGC(LawBase):
         cfg[CFG_LEAD] = float(p["lead_time"])
         cfg[CFG_ACCEL] = float(p["turn_accel_limit"]) if p["turn_accel_limit"] is not None else 0.0
         cfg[CFG_ROLLOUT] = 1.0 if p["roll_out"] else 0.0
+        cfg[CFG_PLAG] = float(p["perception_lag"])
+        cfg[CFG_TURN_RC] = 1.0 if p["turn_recognition"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0

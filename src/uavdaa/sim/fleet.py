@@ -55,6 +55,7 @@ from uavdaa.guidance.dgc import (
     CFG_DT,
     CFG_HYST,
     CFG_K,
+    CFG_PLAG,
     CFG_R0,
     CFG_RC,
     CFG_RMAX,
@@ -751,6 +752,9 @@ def fleet_unsupported(scenario, *, method=None, laws=None, filter=None, law_over
         code = _fleet_code(law)
         if code is None:
             return f"vehicles[{i}] ('{sc.vehicles[i].id}') flies {name!r} (the fleet stepper flies {FLEET_LAWS})"
+        if getattr(law, "turn_recognition", False) and _sensing_mode(sensing, len(sc.vehicles)) == "sparse":
+            return (f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC turn_recognition with sparse sensing (its range "
+                    "has no bound to cull by; dense sensing, up to 64 vehicles, has it)")
         if getattr(law, "hold_time", 0.0):
             return f"vehicles[{i}] ('{sc.vehicles[i].id}'): DGC hold_time {law.hold_time:g} s (the step loop has it)"
         if code == LAW_PSO and sc.vehicles[i].departure > 0:
@@ -874,8 +878,13 @@ class _Packed:
         # sparse sensing hands an observer the targets within this range (plus noise margins): the
         # farthest any of its laws looks (DGC's recognition range, APF's repulsion range)
         # (DGC-coop's: plus its conformance bound, where it treats intruders)
-        ranges = [cfgs[i, CFG_RC] for i in range(n) if self.law[i] in (LAW_DGC, LAW_APF)]
-        ranges += [aux[i, C_RC] + aux[i, C_BOUND] for i in range(n) if self.law[i] == LAW_DGC_COOP]
+        # (DGC's perception_lag moves an estimate ahead by up to the lag times the fastest speed, with
+        # its velocity noise)
+        reach = self.speed.max() + MARGIN_SIGMAS * p.sensor.velocity_sigma
+        ranges = [cfgs[i, CFG_RC] + (cfgs[i, CFG_PLAG] * reach if self.law[i] == LAW_DGC else 0.0)
+                  for i in range(n) if self.law[i] in (LAW_DGC, LAW_APF)]
+        ranges += [aux[i, C_RC] + aux[i, C_BOUND] + cfgs[i, CFG_PLAG] * reach for i in range(n)
+                   if self.law[i] == LAW_DGC_COOP]
         ranges += [_baseline_range(self.law[i], self.laws[i], self.speed[i], self.speed.max(), p.sensor.velocity_sigma)
                    for i in range(n) if self.law[i] >= LAW_MVP]
         rc = float(max(ranges or [p.recognition_range_intruder]))
