@@ -24,7 +24,9 @@ the aircraft's measured turn rate, `OwnState.turn_rate`); '+kin+rollid+rollout' 
 heading capture that anticipates the roll-out too (DGC's ``roll_out``); '+lag' adds DGC's
 ``perception_lag`` = the sensor's low-pass tau (its exact lag on a constant velocity; none with
 'lowpass-predict'), '+turnrc' DGC's ``turn_recognition`` (the recognition range derived from the turn
-with its roll-in), 'unicycle-limited+kin+lag+turnrc' both on the limited unicycle (no roll-in). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+with its roll-in), 'unicycle-limited+kin+lag+turnrc' both on the limited unicycle (no roll-in);
+'+bank' gives the law the coordinated turn rate of the aircraft's bank as its own turn rate (the
+dynamics' ``turn_rate`` 'bank') instead of its yaw rate, which turbulence shakes. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -124,6 +126,10 @@ def configs():
             yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}", {"model": "jsbsim", "aircraft": aircraft,
                                                                         "law_knows_limit": True}
         yield aircraft, V, "unicycle-limited+kin+lag+turnrc", None
+        # the own turn rate from the bank (the dynamics' turn_rate 'bank') instead of the yaw rate
+        for extra in ("", "+lag+turnrc"):
+            yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}+bank", {
+                "model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True, "turn_rate": "bank"}
 
 
 def roll_in_rate(V, roll_rate_deg=ROLL_RATE_DEG):

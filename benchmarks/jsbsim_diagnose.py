@@ -51,6 +51,8 @@ def scenario(seed, aircraft, model, air, perfect, roll_rate=None):
         d["vehicles"][0]["dynamics"] = {"model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True}
         if roll_rate is not None:
             d["vehicles"][0]["dynamics"]["roll_rate_limit_deg"] = roll_rate
+        if "+bank" in model:  # the own turn rate from the bank (bench_jsbsim.py's '+bank' rows)
+            d["vehicles"][0]["dynamics"]["turn_rate"] = "bank"
     if model.startswith("unicycle-limited"):
         d["parameters"]["turn_rate_limit"] = B.G * math.tan(math.radians(30.0)) / V
     return d

@@ -110,6 +110,31 @@ def test_steady_wind_drifts_the_aircraft_downwind():
     assert math.hypot(*v) == pytest.approx(math.hypot(10.0, 42.0), rel=0.03)
 
 
+@pytest.mark.parametrize("aircraft,V", AIRCRAFT)
+def test_the_bank_turn_rate_is_the_coordinated_turn_and_steadier_in_turbulence(aircraft, V):
+    """turn_rate 'bank': g tan(bank) / V is the course rate of the steady turn (within 5 %, calm air); in
+    moderate turbulence, flying straight, it varies less than a third as much as the yaw rate."""
+    ac = JSBSimAircraft(Dynamics(aircraft=aircraft, turn_rate="bank"), (0.0, 0.0), 0.0, V, PROJ)
+    fly(ac, 0.06, 10.0)
+    rates = []
+    states = []
+    for _ in range(200):
+        states += fly(ac, 0.06, 0.1)
+        rates.append(ac.turn_rate())
+    assert np.mean(rates) == pytest.approx(course_rate(states), rel=0.05)
+    wind = Wind(speed=10.0, direction_deg=300.0, turbulence="moderate", severity=4, w20=30 * 0.514444)
+    out = {}
+    for kind in ("yaw", "bank"):
+        ac = JSBSimAircraft(Dynamics(aircraft=aircraft, turn_rate=kind), (0.0, 0.0), 0.0, V, PROJ, wind=wind, seed=3)
+        fly(ac, 0.0, 5.0)
+        r = []
+        for _ in range(300):
+            fly(ac, 0.0, 0.1)
+            r.append(ac.turn_rate())
+        out[kind] = np.std(r)
+    assert out["bank"] < out["yaw"] / 3.0
+
+
 def test_turbulence_is_deterministic_for_a_seed():
     wind = Wind(speed=10.0, direction_deg=0.0, turbulence="moderate", severity=4, w20=30 * 0.514444)
 

@@ -83,6 +83,7 @@ def test_fleet_refuses_jsbsim_vehicles_by_name():
     ({"dynamics": {"model": "jsbsim", "rate_hz": 75}}, r"dynamics\.rate_hz: 75 Hz times the step 0\.1 s is 7\.5"),
     ({"dynamics": {"model": "jsbsim", "bank_limit_deg": 85}}, r"bank_limit_deg: must be below 80"),
     ({"dynamics": {"model": "jsbsim", "law_knows_limit": "yes"}}, r"law_knows_limit: expected true or false"),
+    ({"dynamics": {"model": "jsbsim", "turn_rate": "gyro"}}, r"dynamics\.turn_rate: must be 'yaw' or 'bank'"),
 ])
 def test_bad_dynamics_are_one_line_errors(change, message):
     pytest.importorskip("jsbsim", reason="JSBSim is not installed (pip install 'uavdaa[jsbsim]')")

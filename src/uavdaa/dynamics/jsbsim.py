@@ -208,7 +208,13 @@ class JSBSimAircraft:
         return np.array([float(x), float(y)]), np.array([ve, vn]), math.atan2(vn, ve), math.hypot(ve, vn)
 
     def turn_rate(self) -> float:
-        """The measured yaw rate (rad/s, counter-clockwise positive: ENU), the turn rate the law is given."""
+        """The turn rate the law is given (rad/s, counter-clockwise positive: ENU): the measured yaw rate,
+        or with the dynamics' ``turn_rate`` 'bank' the coordinated turn rate of the measured bank,
+        -g tan(bank) / V (V the true airspeed; a right bank, positive in JSBSim, turns clockwise)."""
+        if self.dyn.turn_rate == "bank":
+            n = self._n
+            V = n["velocities/vt-fps"].get_double_value() * FT
+            return -G * math.tan(n["attitude/phi-rad"].get_double_value()) / V
         return -float(self.fdm["velocities/psidot-rad_sec"])
 
     def telemetry(self) -> dict:

@@ -60,7 +60,9 @@ class Dynamics:
     number of frames per law step), ``altitude`` (m above the ground, which is at sea level),
     ``bank_limit_deg`` and ``roll_rate_limit_deg`` (deg, deg/s) the inner loop's limits, and
     ``law_knows_limit``: the law is given ``turn_rate_limit`` = g tan(bank limit) / V unless the
-    scenario gives one.
+    scenario gives one. ``turn_rate`` is the own turn rate the law is given (``OwnState.turn_rate``):
+    'yaw' the measured yaw rate, 'bank' the coordinated turn rate of the measured bank,
+    g tan(bank) / V (V the true airspeed), which turbulence does not shake as it does the yaw rate.
     """
 
     model: str = "jsbsim"
@@ -70,15 +72,19 @@ class Dynamics:
     bank_limit_deg: float = 30.0
     roll_rate_limit_deg: float = 10.0
     law_knows_limit: bool = True
+    turn_rate: str = "yaw"
 
     def turn_rate_limit(self, speed: float) -> float:
         """r_max = g tan(bank limit) / V (rad/s) of a coordinated turn at airspeed ``speed`` (m/s)."""
         return coordinated_turn_rate(math.radians(self.bank_limit_deg), speed)
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "aircraft": self.aircraft, "rate_hz": self.rate_hz, "altitude": self.altitude,
-                "bank_limit_deg": self.bank_limit_deg, "roll_rate_limit_deg": self.roll_rate_limit_deg,
-                "law_knows_limit": self.law_knows_limit}
+        d = {"model": self.model, "aircraft": self.aircraft, "rate_hz": self.rate_hz, "altitude": self.altitude,
+             "bank_limit_deg": self.bank_limit_deg, "roll_rate_limit_deg": self.roll_rate_limit_deg,
+             "law_knows_limit": self.law_knows_limit}
+        if self.turn_rate != "yaw":
+            d["turn_rate"] = self.turn_rate
+        return d
 
 
 def coordinated_turn_rate(bank: float, speed: float) -> float:
@@ -112,7 +118,8 @@ def parse_dynamics(v, path, number):
         raise ValidationError(f"{path}: must be 'unicycle' or an object with model 'jsbsim', got {v!r}")
     if not isinstance(v, dict):
         raise ValidationError(f"{path}: expected 'unicycle' or an object, got {type(v).__name__}")
-    allowed = ("model", "aircraft", "rate_hz", "altitude", "bank_limit_deg", "roll_rate_limit_deg", "law_knows_limit")
+    allowed = ("model", "aircraft", "rate_hz", "altitude", "bank_limit_deg", "roll_rate_limit_deg", "law_knows_limit",
+               "turn_rate")
     for k in v:
         if k not in allowed:
             raise ValidationError(f"{path}.{k}: unknown key (known: {', '.join(allowed)})")
@@ -136,6 +143,9 @@ def parse_dynamics(v, path, number):
     knows = v.get("law_knows_limit", True)
     if not isinstance(knows, bool):
         raise ValidationError(f"{path}.law_knows_limit: expected true or false, got {knows!r}")
+    rate = v.get("turn_rate", d.turn_rate)
+    if rate not in ("yaw", "bank"):
+        raise ValidationError(f"{path}.turn_rate: must be 'yaw' or 'bank', got {rate!r}")
     bank = number(v.get("bank_limit_deg", d.bank_limit_deg), f"{path}.bank_limit_deg", positive=True)
     if bank >= 80.0:
         raise ValidationError(f"{path}.bank_limit_deg: must be below 80 deg, got {bank:g}")
@@ -148,7 +158,7 @@ def parse_dynamics(v, path, number):
         bank_limit_deg=bank,
         roll_rate_limit_deg=number(v.get("roll_rate_limit_deg", d.roll_rate_limit_deg), f"{path}.roll_rate_limit_deg",
                                    positive=True, maximum=360.0),
-        law_knows_limit=knows,
+        law_knows_limit=knows, turn_rate=rate,
     )
 
 
