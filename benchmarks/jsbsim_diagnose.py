@@ -4,6 +4,7 @@ Usage:
   python benchmarks/jsbsim_diagnose.py probe AIRCRAFT MODEL AIR SEED[,SEED...] [--perfect]
   python benchmarks/jsbsim_diagnose.py timeline AIRCRAFT MODEL AIR SEED [--perfect]
   python benchmarks/jsbsim_diagnose.py roll-rate DEG AIRCRAFT AIR SEED[,SEED...] [--perfect]
+  python benchmarks/jsbsim_diagnose.py turn-rate-noise AIRCRAFT [--u RATE]
 
 The encounter is bench_jsbsim.py's held-out draw SEED (1701-1720; one intruder for 1701-1705 and
 1711-1715, two for the rest) at the aircraft's scale, MODEL one of its ownship models (e.g.
@@ -17,6 +18,9 @@ c172x+kin+rollid), AIR 'calm' or 'wind'; ``--perfect`` gives the sensor sigma 0 
   first step where the true range is within the recognition range. 0: no heading clears.
 - timeline: every second, the true ranges, the law's status, psi_d, R_d, the band radii, the
   command u and the measured course rate.
+- turn-rate-noise: in the benchmark's wind, commanding u (--u, rad/s; 0: straight), the standard
+  deviation and mean of the yaw rate, the course rate and the bank's coordinated turn rate
+  (the dynamics' ``turn_rate`` 'yaw' and 'bank') over 30 s.
 - roll-rate: the encounter flown with the aircraft's roll-rate limit set to DEG deg/s (the default
   is 10) with DGC's kinematic bands, without and with the roll-in identified again at that rate.
 """
@@ -129,9 +133,38 @@ def roll_rate(deg, seed, aircraft, air, perfect):
     return out
 
 
+def turn_rate_noise(aircraft, u=0.0, seconds=35.0, seed=3):
+    """Standard deviation and mean (rad/s) over the last 30 s of ``seconds`` of the yaw rate, the course rate
+    and the bank's coordinated turn rate g tan(bank) / V, commanding ``u`` in bench_jsbsim.py's wind
+    (10 m/s from 300 deg, moderate turbulence)."""
+    from uavdaa.dynamics.jsbsim import JSBSimAircraft
+    from uavdaa.scenario.flight import parse_wind
+    from uavdaa.scenario.importers.geodesy import LocalProjection
+
+    V = B.AIRCRAFT[aircraft]
+    wind = parse_wind(B.WINDS["wind"], "wind", lambda x, *_, **__: float(x))
+    out = {"aircraft": aircraft, "u": u}
+    for kind in ("yaw", "bank"):
+        ac = JSBSimAircraft(Dynamics(aircraft=aircraft, turn_rate=kind), (0.0, 0.0), 0.0, V,
+                            LocalProjection(21.43, 38.37), wind=wind, seed=seed)
+        rates, course = [], []
+        for _ in range(int(round(seconds * 10))):
+            ac.step(u, 12)
+            rates.append(ac.turn_rate())
+            course.append(ac.measured()[2])
+        r = np.array(rates[-300:])
+        out[kind] = {"sd": round(float(r.std()), 4), "mean": round(float(r.mean()), 4)}
+    c = np.diff(np.unwrap(course))[-300:] / 0.1
+    out["course"] = {"sd": round(float(c.std()), 4), "mean": round(float(c.mean()), 4)}
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
+    p = sub.add_parser("turn-rate-noise")
+    p.add_argument("aircraft", choices=sorted(B.AIRCRAFT))
+    p.add_argument("--u", type=float, default=0.0)
     for name in ("probe", "timeline", "roll-rate"):
         p = sub.add_parser(name)
         if name == "roll-rate":
@@ -143,6 +176,9 @@ def main(argv=None):
         p.add_argument("seeds")
         p.add_argument("--perfect", action="store_true")
     a = ap.parse_args(argv)
+    if a.what == "turn-rate-noise":
+        print(json.dumps(turn_rate_noise(a.aircraft, a.u)))
+        return 0
     seeds = [int(s) for s in a.seeds.split(",")]
     for s in seeds:
         if a.what == "probe":
