@@ -104,3 +104,39 @@ def test_a_thousand_generated_squeezes_keep_R0_from_the_zones():
     # (docs/algorithm.md), circling 18 times at 50.08 m from the zones with no side switch
     with Pool(2) as pool:
         _check(pool.map(fly_squeeze, range(1000), chunksize=8), live_locks=[31])
+
+
+@pytest.mark.parametrize("pos, vel", SQUEEZES)
+def test_the_record_says_how_much_margin_the_squeeze_gave_up(pos, vel):
+    """``given_up`` is the g of the radii flown: Rp(g) = Rp - g (Rp - R0) up to g = 1, then R0 (2 - g)
+    (docs/algorithm.md, "When every heading is blocked"), a multiple of 2 / 2^7 (the bisection's)."""
+    w = _world(pos, vel)
+    rp0 = np.asarray(DGC(squeeze="nearest").command(OWN, w).record.protected_radius)
+    after = DGC().command(OWN, w).record
+    g = after.given_up
+    assert after.squeezed and 0.0 < g <= 2.0 and math.isclose(g * 64, round(g * 64))
+    want = rp0 - g * (rp0 - R0) if g <= 1.0 else np.full(rp0.shape, R0 * (2.0 - g))
+    np.testing.assert_allclose(after.protected_radius, want, rtol=1e-12)
+
+
+def test_squeezed_is_every_heading_blocked_as_the_law_without_the_rule_sees_it():
+    """Along a generated squeeze (encounter 828, the traced one), at every own-ship decision: the
+    record says ``squeezed`` exactly when the law without the squeeze rule (``squeeze='nearest'``),
+    on the same perception and memory, finds every heading blocked."""
+    from uavdaa.scenario.model import scenario_from_dict
+    from uavdaa.sim.engine import Simulation
+
+    ss = np.random.SeedSequence([0, 828])  # examples/dgc_squeeze.py's encounter 828
+    sc = scenario_from_dict(squeeze_scenario(np.random.default_rng(ss.spawn(1)[0])))
+    sim = Simulation(sc, seed=int(ss.generate_state(1)[0]))
+    nearest = DGC.from_parameters(sc.parameters, squeeze="nearest")
+    both = [0, 0]
+    while not sim.done:
+        world = sim.perceive()[0]
+        own = sim.own_state(0)
+        rec = sim.laws[0].command(own, world, sim.memory[0]).record
+        blocked = nearest.command(own, world, sim.memory[0]).record.status in ("escape", "inside")
+        assert rec.squeezed == blocked
+        both[blocked] += 1
+        sim.step()
+    assert both[0] > 0 and both[1] > 0

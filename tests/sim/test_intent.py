@@ -72,6 +72,25 @@ def test_network_rate_latency_and_loss():
     assert abs(lossy.lost / n - 0.3) < 5 * math.sqrt(0.3 * 0.7 / n)
 
 
+def test_a_broadcast_says_whether_its_sender_was_squeezed_since_the_last_one():
+    """The squeezed flag of a message is the OR of its sender's decisions since the previous broadcast
+    (a squeeze between two broadcasts is not missed), and each broadcast starts afresh."""
+    from types import SimpleNamespace
+
+    net = IntentNetwork(_coop(rate_hz=1.0), seed=0)
+    pos, speed, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([14.0, 14.0]), np.array([True, True])
+    squeezed_at = {3, 4, 25}  # steps at which vehicle 1's decision is squeezed
+    said = {}
+    for k in range(40):
+        net.tick(k, pos, speed, active)
+        if k % net.period == 0:
+            said[k] = bool(net.view(0, [1], k * 0.1).take([0]).squeezed[0])
+        rec = SimpleNamespace(status="resolving", side="left", target=0.3, defining_object=None,
+                              squeezed=k in squeezed_at)
+        net.decided(1, rec)
+    assert said == {0: False, 10: True, 20: False, 30: True}
+
+
 def _reference_network(coop, period, delay, loss, rng, steps, active):
     """The network as written before it was compiled (a FIFO of broadcasts, NumPy draws): the
     stamps each receiver holds after every step."""

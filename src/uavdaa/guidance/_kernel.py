@@ -948,11 +948,12 @@ def _escape_heading(px, py, o, N, poly_x, poly_y, poly_off, int_pos):
 
 
 @numba.njit(cache=True)
-def _pack(info, m_s, m_l, o_rec, o_P, o_Rp):
+def _pack(info, m_s, m_l, o_rec, o_P, o_Rp, give):
     nm = m_s.shape[0]
     M = o_rec.shape[0]
     N = o_P.shape[0]
-    out = np.empty(8 + 3 + 2 * nm + M + 2 * N)
+    out = np.empty(8 + 3 + 2 * nm + M + 2 * N + 1)
+    out[-1] = give  # the squeeze rule's margin given up, in [0, 2] (`packed_given_up`)
     out[:8] = info
     out[8] = nm
     out[9] = M
@@ -975,6 +976,13 @@ def _pack(info, m_s, m_l, o_rec, o_P, o_Rp):
 def packed_recognised(packed, o):
     """Whether object o was recognised, read from a packed decision (for compiled callers)."""
     return packed[11 + 2 * int(packed[8]) + o] > 0.5
+
+
+@numba.njit(cache=True)
+def packed_given_up(packed):
+    """The intruder margin g in [0, 2] the squeeze rule gave up at a packed decision (0: none; 2 also when
+    the zones alone block every heading), read by compiled callers and `DGCRecord.given_up`."""
+    return packed[packed.shape[0] - 1]
 
 
 def unpack(packed):
@@ -1137,6 +1145,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     info[0] = theta_way
     m_s, m_l, m_lo, m_hi = union_kernel(b_s, b_l, b_o, b_o, b_s.shape[0])
     zones_only = False  # every heading is blocked by the zones alone
+    give = 0.0  # the intruder margin the squeeze rule gives up (in the packed decision)
     if cfg[CFG_SQUEEZE] > 0.5 and m_s.shape[0] == 1 and m_l[0] >= TWO_PI and nb_int == 0:
         zones_only = True
     elif cfg[CFG_SQUEEZE] > 0.5 and m_s.shape[0] == 1 and m_l[0] >= TWO_PI:
@@ -1148,6 +1157,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
                                      b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         if _all_blocked(y_s, y_l, y_o, theta_way):
             zones_only = True
+            give = 2.0
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
                                          0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         else:
@@ -1161,6 +1171,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
                     lo = mid
                 else:
                     hi = mid
+            give = hi
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
                                          hi, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
             for i in range(N):
@@ -1187,7 +1198,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
             u = min(max(u, -r_max), r_max)
         info[3] = theta_way
         info[4] = psi
-        return u, CLEAR, NO_SIDE, -1, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
+        return u, CLEAR, NO_SIDE, -1, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp, give)
     if m_l[comp] >= TWO_PI:
         # no safe heading: escape from the object with the least clearance
         best = -1
@@ -1210,7 +1221,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
         info[3] = target
         info[4] = psi
         status = INSIDE if o_inside[best] else ESCAPE
-        return u, status, NO_SIDE, best, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
+        return u, status, NO_SIDE, best, 0, _pack(info, m_s, m_l, o_rec, o_P, o_Rp, give)
     edge_R = m_s[comp]
     edge_L = wrap_scalar(m_s[comp] + m_l[comp])
     info[1] = edge_R
@@ -1273,7 +1284,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     info[5] = R_d
     info[6] = V_d
     info[7] = gap
-    return u, RESOLVING, side, owner, th, _pack(info, m_s, m_l, o_rec, o_P, o_Rp)
+    return u, RESOLVING, side, owner, th, _pack(info, m_s, m_l, o_rec, o_P, o_Rp, give)
 
 
 # the 3-D command's dimension and reason codes (`dgc_command_3d`; `uavdaa.guidance.dgc` names them)

@@ -18,13 +18,16 @@ from uavdaa.guidance._kernel import RESOLVING
 from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, age_margin_kernel, treat_kernel
 
 # layout of the cooperative parameter vector prm
-(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN) = range(11)
-C_SIZE = 11
+(C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
+ C_SQUEEZED) = range(12)
+C_SIZE = 12
+# C_SQUEEZED: 1 a fresh intent whose sender says it is squeezed is treated as non-cooperative
+# (`DGCCoop.squeezed_fallback`), 0 it is read as any other
 
 
 @numba.njit(cache=True)
 def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares, held_stamp, held_slot, stamp,
-               position, speed, resolving, aim, plan, rank, own_rank, prm):
+               position, speed, resolving, aim, plan, rank, own_rank, prm, squeezed):
     """Per perceived intruder, the cooperative treatment; the rows of the cooperative ones replaced.
 
     ``others`` (N,) are the intruders' table rows, ``pos``/``vel``/``sig`` (N, 2)/(N, 2)/(N,) what
@@ -66,7 +69,7 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     isig = work1[m:]
     c = treat_kernel(v[:m], meas[:m], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
-                     prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age)
+                     prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age, squeezed, prm[C_SQUEEZED] > 0.5)
     # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `give_way_turn`,
     # `intent_sigma_growth`)
     age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], prm[C_GW_TURN], own_x, own_y,

@@ -43,6 +43,7 @@ from uavdaa.guidance._kernel import (
     WHY_NONE,
     dgc_command_3d,
     dgc_decide_3d,
+    packed_given_up,
     packed_recognised,
     unpack,
 )
@@ -143,6 +144,13 @@ class DGCRecord(DecisionRecord):
     psi_d = property(lambda self: float(self._packed[4]), doc="Desired heading change W(target - phi) (rad).")
     R_d = property(lambda self: float(self._packed[5]), doc="Range of the defining object (m), eq. (14).")
     V_d = property(lambda self: float(self._packed[6]), doc="Relative speed of the defining object (m/s), eq. (14).")
+    given_up = property(lambda self: float(packed_given_up(self._packed)),
+                        doc="Intruder margin g in [0, 2] the squeeze rule gave up (0: none; docs/algorithm.md).")
+
+    @property
+    def squeezed(self) -> bool:
+        """Whether every heading was blocked: the squeeze rule gave up intruder margin, or none was free."""
+        return self.status in ("escape", "inside") or self.given_up > 0.0
 
     @property
     def _arc_start(self):

@@ -45,6 +45,7 @@ from uavdaa.guidance.coop_kernel import (
     C_RC,
     C_SIGMA,
     C_SIZE,
+    C_SQUEEZED,
     C_STALE,
     C_TURN,
     reciprocal_side,
@@ -60,7 +61,8 @@ NO_INTENT = "no-intent"  # cooperative, but no message received yet
 STALE = "stale"  # latest message older than stale_after
 NONCONFORMING = "nonconforming"  # measured track off its intent by more than conformance_bound
 ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still seen
-TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED)
+SQUEEZED = "squeezed"  # its intent says it is squeezed: treated as non-cooperative, never left to give way
+TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED, SQUEEZED)
 _FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
 
 
@@ -129,12 +131,19 @@ class DGCCoop(DGC):
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
+    squeezed_fallback : bool
+        A fresh intent whose sender says it is squeezed (its decisions since its previous broadcast
+        gave up intruder margin under the squeeze rule, or found no heading at all) is treated as
+        non-cooperative: the sender's sensed state and the sensor's sigma, and it is never left out
+        to give way (treatment 'squeezed'). False reads it as any other intent (the rule before).
 
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
     ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
+    >>> law.squeezed_fallback
+    True
     """
 
     name = "dgc-coop"
@@ -146,11 +155,14 @@ class DGCCoop(DGC):
     intent_sigma_growth: float = 0.0
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
+    squeezed_fallback: bool = True
 
     def validate(self):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
+        if not isinstance(p["squeezed_fallback"], bool):
+            raise ValueError(f"squeezed_fallback: must be true or false, got {p['squeezed_fallback']!r}")
         for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn", "give_way_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
@@ -165,11 +177,12 @@ class DGCCoop(DGC):
         self._cache("_forced_cfg", forced)
         p = self.params
         prm = np.zeros(C_SIZE)
-        keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN]
+        keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
+                C_SQUEEZED]
         prm[keys] = (
             p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
             p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS,
-            p["unannounced_turn"], p["give_way_turn"])
+            p["unannounced_turn"], p["give_way_turn"], 1.0 if p["squeezed_fallback"] else 0.0)
         self._cache("_coop_prm", prm)
 
     def coop_config(self):
@@ -202,7 +215,7 @@ class DGCCoop(DGC):
                                 float(own.position[1]), own.speed * math.cos(own.heading),
                                 own.speed * math.sin(own.heading), float(iv.time), iv.shares, iv.held_stamp,
                                 iv.held_slot, iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan,
-                                iv.rank, iv.own_rank, self._coop_prm)
+                                iv.rank, iv.own_rank, self._coop_prm, iv.squeezed_table())
         return {ids[q]: TREATMENTS[x] for q, x in enumerate(code) if x >= 0}, keep, pos, vel, sig, code
 
     def command(self, own, world, memory=None) -> Command:

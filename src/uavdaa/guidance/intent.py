@@ -25,7 +25,9 @@ class IntentRows:
     remaining flight plan ``plan`` (N, M, 2) m (waypoints in order, NaN rows after the last),
     whether it was ``resolving`` a conflict, then its committed ``side`` (+1 left, -1 right, 0
     none), ``aim`` (rad, the heading it steered to) and ``defining`` (id of the object it resolved
-    against, or None), and the sender's priority ``rank`` (lower flies first).
+    against, or None), and the sender's priority ``rank`` (lower flies first). ``squeezed`` (N,)
+    flags a sender whose message says it was squeezed (every heading blocked, intruder margin given
+    up, since its previous broadcast); None: no sender was.
     """
 
     shares: np.ndarray
@@ -38,6 +40,7 @@ class IntentRows:
     aim: np.ndarray
     defining: tuple
     rank: np.ndarray
+    squeezed: np.ndarray = None
 
 
 @dataclass(frozen=True)
@@ -53,7 +56,8 @@ class IntentView:
     ``defining`` (V, K; the table row of the vehicle the sender resolved against, -1 for none or a
     zone); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time`` (s) is the
     decision's; ``own_id``, ``own_rank`` and ``own_index`` (its table row) the receiver's; ``ids``
-    (V,) the vehicles' ids. A held message whose buffer slot has since been overwritten is no
+    (V,) the vehicles' ids; ``squeezed`` (V, K) whether the sender was squeezed when it sent it
+    (None: no table, none was). A held message whose buffer slot has since been overwritten is no
     longer held.
     """
 
@@ -75,6 +79,13 @@ class IntentView:
     rank: np.ndarray
     own_index: int = -1
     ids: tuple = ()
+    squeezed: np.ndarray = None
+
+    def squeezed_table(self) -> np.ndarray:
+        """(V, K) the ``squeezed`` flags of the message buffers (all False when the view has none)."""
+        if self.squeezed is None:
+            return np.zeros(self.stamp.shape, dtype=np.bool_)
+        return self.squeezed
 
     def shares_intent(self) -> np.ndarray:
         """(N,) whether each perceived intruder is cooperative."""
@@ -93,7 +104,7 @@ class IntentView:
             resolving=held & self.resolving[v, slot], side=np.where(held, self.side[v, slot], 0),
             aim=np.where(held, self.aim[v, slot], np.nan),
             defining=tuple(self.ids[d] if h and d >= 0 else None for d, h in zip(self.defining[v, slot], held)),
-            rank=self.rank[v])
+            rank=self.rank[v], squeezed=held & self.squeezed_table()[v, slot])
 
     @classmethod
     def from_rows(cls, rows: IntentRows, *, own_id: str, own_rank: int, time: float = 0.0) -> "IntentView":
@@ -126,7 +137,9 @@ class IntentView:
                    defining=one(np.array([index.get(d, -1) for d in rows.defining], dtype=np.int64), -1),
                    plan=np.concatenate([plan, np.full((pad,) + plan.shape[1:], np.nan)]),
                    rank=np.concatenate([np.asarray(rows.rank, dtype=np.int64), np.full(pad, n + pad, dtype=np.int64)]),
-                   own_index=n, ids=ids)
+                   own_index=n, ids=ids,
+                   squeezed=one(np.zeros(n, dtype=bool) if rows.squeezed is None else np.asarray(rows.squeezed, bool),
+                                False))
 
 
 def predict_along_plan(position, speed, plan, elapsed):
@@ -218,18 +231,21 @@ def _last_waypoint(plan):
 
 
 # treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
-T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED = range(7)
+T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED, T_SQUEEZED = range(8)
 
 
 @numba.njit(cache=True)
 def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
                  own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
-                 out_vel, out_age):
+                 out_vel, out_age, squeezed, squeezed_fallback):
     """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
 
     ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
     the intent-predicted positions and velocities of the cooperative ones into ``out_pos`` /
     ``out_vel``, the messages' ages (s) into ``out_age``, and returns the (k,) treatment codes (T_*).
+    ``squeezed`` (V, K) flags the messages whose sender was squeezed; with ``squeezed_fallback`` such a
+    fresh message gives ``T_SQUEEZED`` (the sender is treated as non-cooperative: its measured state,
+    never left out to give way), else it is read as any other.
     """
     k = v.shape[0]
     code = np.empty(k, dtype=np.int64)
@@ -247,6 +263,9 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
         out_age[r] = age
         if age > stale_after:
             code[r] = T_STALE
+            continue
+        if squeezed_fallback and squeezed[j, q]:
+            code[r] = T_SQUEEZED
             continue
         px = position[j, q, 0]
         py = position[j, q, 1]

@@ -60,8 +60,11 @@ from uavdaa.guidance.dgc import (
     CFG_RMAX,
     CFG_SIZE,
     CLEAR,
+    ESCAPE,
+    INSIDE,
     RESOLVING,
     dgc_decide_3d,
+    packed_given_up,
     packed_recognised,
 )
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
@@ -426,7 +429,7 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
         if treated:  # DGCCoop.treat: the cooperative intruders on their intent, the give-way ones left out
             code, keep = treat_rows(r_idx, r_pos, r_vel, r_sig, pos[i, 0], pos[i, 1], speed[i] * math.cos(heading[i]),
                                     speed[i] * math.sin(heading[i]), t, coop, r_stamp[i], r_slot[i], m_stamp, m_pos,
-                                    m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE])
+                                    m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE], net[24])
             w = 0
             for q in range(hi - lo):
                 if keep[q]:
@@ -483,6 +486,8 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
             res_side[i] = side if status == RESOLVING else 0
             res_aim[i] = res[5][3] if status == RESOLVING else np.nan
             res_defining[i] = r_idx[owner] if status == RESOLVING and 0 <= owner < N else -1
+            if status == ESCAPE or status == INSIDE or packed_given_up(res[5]) > 0.0:  # DGCRecord.squeezed
+                net[25][i] = True
         if status == RESOLVING:
             prev_side[i] = side
             if owner < 0:
@@ -569,7 +574,7 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
     if settings.shape[0] > 0:  # the intent network's step k (IntentNetwork.tick), before sensing
         intent_tick(k, settings, pos, speed, active, net[0], net[1], net[2], net[3], net[4], net[5], net[6], net[7],
                     net[8], net[9], net[10], net[11], net[12], net[13], net[14], net[15], net[16], net[17], net[18],
-                    net[19], irng)
+                    net[19], irng, net[24], net[25])
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
     deciding = np.zeros(n, dtype=np.bool_)
     for i in range(n):
@@ -958,7 +963,8 @@ class FleetStepper:
         # the intent network (sim.intent), its state advanced by the compiled step; None: no sharing
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
         self._net, self._irng = _net_arrays(self.intent, n)
-        self._net = self._net + (pk.baseline_memory(),)  # net[23]: the baselines' memory (MVP)
+        # net[23]: the baselines' memory (MVP); net[24], net[25]: the squeezed flags (IntentNetwork.squeeze_arrays)
+        self._net = self._net + (pk.baseline_memory(),) + _squeeze_arrays(self.intent, n)
         self.prev_side = np.zeros(n, dtype=np.int64)
         self.prev_key = np.full(n, -1, dtype=np.int64)
         self.arrived_at = np.full(n, np.nan)
@@ -1181,6 +1187,13 @@ class FleetStepper:
         )
         res._metrics = self.metrics()
         return res
+
+
+def _squeeze_arrays(net, n):
+    """The network's (m_squeezed, res_squeezed), or empty arrays of their types when no vehicle shares intent."""
+    if net is not None:
+        return net.squeeze_arrays()
+    return np.zeros((0, 0), dtype=np.bool_), np.zeros(n, dtype=np.bool_)
 
 
 def _net_arrays(net, n):

@@ -3,7 +3,9 @@
 Every cooperative vehicle (``cooperative: true``) broadcasts its intent every ``1 / rate_hz`` s
 (rounded to whole steps, at least one) from t = 0: its position and speed, its remaining flight
 plan (its goal), and, while its law resolves a conflict, its committed side, the heading it aims
-at and the object it resolves against. Each cooperative receiver gets each broadcast
+at and the object it resolves against, and whether it was squeezed (every heading blocked: its
+law gave up intruder margin under the squeeze rule, or found no heading) at any decision since its
+previous broadcast. Each cooperative receiver gets each broadcast
 ``latency_s`` later (rounded up to whole steps) unless it loses it, with probability ``loss``,
 independently per receiver and broadcast. The loss draws come from their own generator, spawned
 from the run's seed with `INTENT_STREAM_KEY`, so the sensor noise of a run is the same with or
@@ -83,6 +85,9 @@ class IntentNetwork:
         self.res_side = np.zeros(n, dtype=np.int64)
         self.res_aim = np.full(n, np.nan)
         self.res_defining = np.full(n, -1, dtype=np.int64)
+        # squeezed at any decision since the last broadcast (reset by each broadcast), and per message
+        self.res_squeezed = np.zeros(n, dtype=bool)
+        self.m_squeezed = np.zeros((n, K), dtype=bool)
 
     @property
     def broadcasts(self) -> int:
@@ -100,6 +105,10 @@ class IntentNetwork:
                 self.m_aim, self.m_defining, self.r_stamp, self.r_slot, self.p_due, self.p_stamp, self.p_slot,
                 self.p_got, self.tally, self.res_resolving, self.res_side, self.res_aim, self.res_defining)
 
+    def squeeze_arrays(self):
+        """(m_squeezed, res_squeezed): the squeezed flags `intent_tick` broadcasts, after the generator."""
+        return self.m_squeezed, self.res_squeezed
+
     def settings(self):
         """(dt, period, delay, loss) as `intent_tick` reads them."""
         return np.array([self.dt, self.period, self.delay, self.loss])
@@ -111,12 +120,14 @@ class IntentNetwork:
         self.res_side[i] = SIDE_CODES.get(getattr(record, "side", None), 0) if resolving else 0
         self.res_aim[i] = float(getattr(record, "target", math.nan)) if resolving else math.nan
         self.res_defining[i] = self.index.get(getattr(record, "defining_object", None), -1) if resolving else -1
+        if getattr(record, "squeezed", False):
+            self.res_squeezed[i] = True
 
     def tick(self, k: int, pos, speed, active) -> None:
         """Step ``k``: broadcast (on the period) and deliver what is due (`intent_tick`)."""
         intent_tick(k, self.settings(), np.ascontiguousarray(pos, dtype=float),
                     np.ascontiguousarray(speed, dtype=float), np.asarray(active, dtype=np.bool_), *self.arrays(),
-                    self.rng)
+                    self.rng, *self.squeeze_arrays())
 
     def view(self, i: int, others, t: float) -> IntentView:
         """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t`` (tables, not copies)."""
@@ -124,7 +135,7 @@ class IntentNetwork:
                           shares=self.coop, held_stamp=self.r_stamp[i], held_slot=self.r_slot[i], stamp=self.m_stamp,
                           position=self.m_pos, speed=self.m_speed, resolving=self.m_resolving, side=self.m_side,
                           aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank, own_index=int(i),
-                          ids=self.ids)
+                          ids=self.ids, squeezed=self.m_squeezed)
 
 
 @numba.njit(cache=True)
@@ -149,9 +160,10 @@ def _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot):
 @numba.njit(cache=True)
 def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim,
                 m_defining, r_stamp, r_slot, p_due, p_stamp, p_slot, p_got, tally, res_resolving, res_side, res_aim,
-                res_defining, rng):
+                res_defining, rng, m_squeezed, res_squeezed):
     """Step ``k`` of the network: every active cooperative vehicle broadcasts (on the period), then
-    what is due is delivered. The loss draws are ``rng.random()`` per (receiver, sender) in that
+    what is due is delivered. A broadcast carries ``res_squeezed`` (squeezed since the previous
+    broadcast) into ``m_squeezed`` and resets it. The loss draws are ``rng.random()`` per (receiver, sender) in that
     order, every receiver included (as ``rng.random((vehicles, senders))``)."""
     dt = settings[0]
     period = int(settings[1])
@@ -185,6 +197,8 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
                     m_side[s, q] = res_side[s] if resolving else 0
                     m_aim[s, q] = res_aim[s] if resolving else np.nan
                     m_defining[s, q] = res_defining[s] if resolving else -1
+                    m_squeezed[s, q] = res_squeezed[s]
+                    res_squeezed[s] = False
                     p_slot[e, s] = q
             p_got[e, :, :] = False
             for r in range(n):
