@@ -105,8 +105,9 @@ def test_monitor_cooperative_stale_nonconforming_and_not_sharing():
 def test_a_squeezed_sender_is_non_cooperative_and_never_left_to_give_way():
     """A lower-priority sender whose resolution clears the own ship is left out (gives way); the same
     intent flagged squeezed keeps it in the bands on the sensor's state and sigma (the paper's
-    non-cooperative intruder: Rp = R0 + 3 * 50 m * P); a stale one is stale whatever it says; with
-    ``squeezed_fallback`` off the flag is ignored (the rule before)."""
+    non-cooperative intruder: Rp = R0 + 3 * 50 m * P), or, with ``squeezed_intent='any-turn'``, on its
+    intent with sigma 3 + 2 V a / 3 (closed form); a stale one is stale whatever it says; with 'trust'
+    the flag is ignored (the rule before)."""
     aim = math.pi + 0.6
     kw = dict(own_rank=1, rank=2, pos=[[200.0, 0.0]], goal=[[-1000.0, 0.0]], resolving=True, side=-1, aim=aim,
               defining="own")
@@ -123,18 +124,25 @@ def test_a_squeezed_sender_is_non_cooperative_and_never_left_to_give_way():
     plain = DGCCoop().command(own, _head_on(None, measured=(205.0, 3.0))[1]).record  # no intent at all
     assert rec.status == plain.status == "resolving" and rec.heading_rate == plain.heading_rate
     np.testing.assert_array_equal(rec.protected_radius, plain.protected_radius)
-    assert DGCCoop(squeezed_fallback=False).treat(own, world)[0] == {"other": GIVE_WAY}
+    assert DGCCoop(squeezed_intent="trust").treat(own, world)[0] == {"other": GIVE_WAY}
+    aged = _head_on(_view(1, squeezed=True, age=0.6, **kw), measured=(205.0, 3.0))
+    treatment, keep, pos, vel, sig = DGCCoop(squeezed_intent="any-turn").treat(*aged)
+    assert treatment == {"other": SQUEEZED} and keep[0]
+    np.testing.assert_allclose(pos[0], [200.0 + 14.0 * 0.6 * math.cos(aim), 14.0 * 0.6 * math.sin(aim)])
+    np.testing.assert_allclose(vel[0], [14.0 * math.cos(aim), 14.0 * math.sin(aim)])
+    assert math.isclose(sig[0], 3.0 + 2.0 * 14.0 * 0.6 / 3.0)
     own, world = _head_on(_view(1, squeezed=True, age=law.stale_after + 0.05, **kw))
     assert law.treat(own, world)[0] == {"other": STALE}
 
 
 @settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 12))
-def test_the_squeezed_flag_changes_only_fresh_shared_intents_to_the_sensed_row(seed, n):
-    """Against the rule without the flag (``squeezed_fallback=False``) on random intents: a row whose
-    fresh intent is flagged squeezed becomes 'squeezed', kept, with exactly its sensed position,
-    velocity and sigma; every other row (not flagged, or not sharing, unheard or stale) is treated
-    and predicted exactly as before."""
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 12), mode=st.sampled_from(["sensed", "any-turn"]))
+def test_the_squeezed_flag_changes_only_fresh_shared_intents(seed, n, mode):
+    """Against the rule without the flag (``squeezed_intent='trust'``) on random intents: a row whose
+    fresh intent is flagged squeezed is 'squeezed' and kept, with exactly its sensed position,
+    velocity and sigma ('sensed'), or, when it conforms, its intent's prediction with sigma
+    3 + 2 V a / 3 ('any-turn'); every other row (not flagged, or not sharing, unheard or stale; with
+    'any-turn' also nonconforming or arrived) is treated and predicted exactly as before."""
     rng = np.random.default_rng(seed)
     rows = IntentRows(shares=rng.random(n) < 0.85,
                       age=np.where(rng.random(n) < 0.1, np.inf, rng.uniform(0.0, 1.5, n)),
@@ -144,24 +152,30 @@ def test_the_squeezed_flag_changes_only_fresh_shared_intents_to_the_sensed_row(s
                       rank=rng.integers(0, 6, n), squeezed=rng.random(n) < 0.5)
     own = OwnState(position=np.zeros(2), heading=float(rng.uniform(-math.pi, math.pi)), speed=14.0,
                    goal=np.array([1000.0, 0.0]))
-    world = Perception(intruder_positions=rows.position + rng.normal(0.0, 30.0, (n, 2)),
+    world = Perception(intruder_positions=rows.position + rng.normal(0.0, 60.0, (n, 2)),
                        intruder_velocities=rng.uniform(-15.0, 15.0, (n, 2)), intruder_sigma=np.full(n, 50.0),
                        intruder_ids=tuple(f"v{q}" for q in range(n)),
                        intents=IntentView.from_rows(rows, own_id="own", own_rank=3, time=10.0))
-    new = DGCCoop().treat(own, world)
-    old = DGCCoop(squeezed_fallback=False).treat(own, world)
+    new = DGCCoop(squeezed_intent=mode).treat(own, world)
+    old = DGCCoop(squeezed_intent="trust").treat(own, world)
     fresh = rows.shares & (rows.age <= DGCCoop().stale_after)
     for q, i in enumerate(world.intruder_ids):
         if i not in new[0]:
             assert i not in old[0]
             continue
         assert new[0][i] in TREATMENTS
-        if rows.squeezed[q] and fresh[q]:
+        predicted = old[0][i] in (COOPERATIVE, GIVE_WAY)
+        if rows.squeezed[q] and fresh[q] and (mode == "sensed" or predicted):
             assert new[0][i] == SQUEEZED and new[1][q]
             assert old[0][i] not in (NOT_SHARING, STALE, "no-intent", SQUEEZED)
-            np.testing.assert_array_equal(new[2][q], world.intruder_positions[q])
-            np.testing.assert_array_equal(new[3][q], world.intruder_velocities[q])
-            assert new[4][q] == 50.0
+            if mode == "sensed":
+                np.testing.assert_array_equal(new[2][q], world.intruder_positions[q])
+                np.testing.assert_array_equal(new[3][q], world.intruder_velocities[q])
+                assert new[4][q] == 50.0
+            else:
+                np.testing.assert_array_equal(new[2][q], old[2][q])
+                np.testing.assert_array_equal(new[3][q], old[3][q])
+                assert math.isclose(new[4][q], 3.0 + 2.0 * rows.speed[q] * rows.age[q] / 3.0, rel_tol=1e-12)
         else:
             assert new[0][i] == old[0][i] != SQUEEZED
             assert new[1][q] == old[1][q]
@@ -262,7 +276,7 @@ def test_compiled_treatment_predicts_as_predict_intent():
     out_p, out_v, out_a = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
     code = treat_kernel(np.arange(n), ref_pos, 10.0, view.shares, view.held_stamp, view.held_slot, view.stamp,
                         view.position, view.speed, view.resolving, view.aim, view.plan, view.rank, 1, 0.0, 0.0, 14.0,
-                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a, view.squeezed_table(), True)
+                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a, view.squeezed_table(), 1)
     ok = code == T_COOPERATIVE
     assert ok.sum() > n // 2 and np.array_equal(~ok, arrived)
     np.testing.assert_allclose(out_p[ok], ref_pos[ok], atol=1e-9)

@@ -91,6 +91,42 @@ def test_a_broadcast_says_whether_its_sender_was_squeezed_since_the_last_one():
     assert said == {0: False, 10: True, 20: False, 30: True}
 
 
+# four vehicles of utm:5 (seed 0) as they flew at t = 379 s with the rule before (`squeezed_intent='trust'`),
+# beside nfz_west and hangars of the tile at (-625, -1875): (id, start, heading_deg, goal), in filing order
+_UTM5_SQUEEZE = (("uav176", [-740.18, -1467.89], -15.21, [-2252.346, -2426.548]),
+                 ("uav309", [-855.51, -1437.42], 22.93, [1420.194, -1409.199]),
+                 ("uav329", [-678.32, -1499.62], 85.48, [-765.964, -1087.382]),
+                 ("uav352", [-802.84, -1437.6], -37.23, [92.783, -2118.241]))
+
+
+def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announced():
+    """The cluster of the utm:5 trace (docs/algorithm.md, "A squeezed sender says so"), flown anew for
+    12 s among the zones of utm:5: with the squeeze flag ignored (the rule before, 'trust') uav176,
+    squeezed (intruder margin given up), passes uav329 inside 0.98 R0; with the default ('sensed') its
+    receivers treat it as non-cooperative and the fleet keeps 0.98 R0. Separation is judged on the flown
+    positions; both engines fly both bit for bit (dense sensing)."""
+    from uavdaa.sim.fleet import simulate_fleet
+
+    d = utm(5)
+    d["parameters"]["time_limit"] = 12.0
+    d["vehicles"] = [{"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop",
+                      "sees": "all", "cooperative": True} for i, s, h, g in _UTM5_SQUEEZE]
+    sc = scenario_from_dict(d)
+    lows, recs = {}, {}
+    for mode in ("trust", "sensed"):
+        flo = {"dgc-coop": {"squeezed_intent": mode}}
+        e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
+        f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
+        np.testing.assert_array_equal(f.positions, e.positions)
+        P = e.positions
+        lows[mode] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4) for b in range(a + 1, 4))
+        recs[mode] = e.records
+    R0 = sc.parameters.R0
+    assert lows["trust"] < 0.98 * R0 <= lows["sensed"]
+    assert any(r.squeezed for r in recs["trust"])  # uav176 gave up intruder margin
+    assert any("squeezed" in r.treatment.values() for r in recs["sensed"])  # and heard the others' squeezes
+
+
 def _reference_network(coop, period, delay, loss, rng, steps, active):
     """The network as written before it was compiled (a FIFO of broadcasts, NumPy draws): the
     stamps each receiver holds after every step."""

@@ -15,14 +15,15 @@ import numba
 import numpy as np
 
 from uavdaa.guidance._kernel import RESOLVING
-from uavdaa.guidance.intent import T_COOPERATIVE, T_GIVE_WAY, age_margin_kernel, treat_kernel
+from uavdaa.guidance.intent import SQ_ANY_TURN, T_COOPERATIVE, T_GIVE_WAY, T_SQUEEZED, age_margin_kernel, treat_kernel
 
 # layout of the cooperative parameter vector prm
 (C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
  C_SQUEEZED) = range(12)
 C_SIZE = 12
-# C_SQUEEZED: 1 a fresh intent whose sender says it is squeezed is treated as non-cooperative
-# (`DGCCoop.squeezed_fallback`), 0 it is read as any other
+# C_SQUEEZED: how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`):
+# `intent.SQ_SENSED` (1) its sensed row, `SQ_ANY_TURN` (2) its intent with the any-turn bound, `SQ_TRUST` (0)
+# as any other
 
 
 @numba.njit(cache=True)
@@ -69,23 +70,25 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     isig = work1[m:]
     c = treat_kernel(v[:m], meas[:m], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
-                     prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age, squeezed, prm[C_SQUEEZED] > 0.5)
+                     prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age, squeezed,
+                     int(prm[C_SQUEEZED]))
     # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `give_way_turn`,
     # `intent_sigma_growth`)
     age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], prm[C_GW_TURN], own_x, own_y,
                       own_vx, own_vy, prm[C_R0], prm[C_HORIZON], isig)
+    mode = int(prm[C_SQUEEZED])
     for r in range(m):
         q = near[r]
         code[q] = c[r]
-        if c[r] == T_COOPERATIVE or c[r] == T_GIVE_WAY:
+        if c[r] == T_COOPERATIVE or c[r] == T_GIVE_WAY or (c[r] == T_SQUEEZED and mode == SQ_ANY_TURN):
             pos[q, 0] = ipos[r, 0]
             pos[q, 1] = ipos[r, 1]
             vel[q, 0] = ivel[r, 0]
             vel[q, 1] = ivel[r, 1]
-            if c[r] == T_COOPERATIVE:
-                sig[q] = isig[r]
-            else:
+            if c[r] == T_GIVE_WAY:
                 keep[q] = False
+            else:
+                sig[q] = isig[r]
     return code, keep
 
 

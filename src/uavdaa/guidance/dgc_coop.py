@@ -51,7 +51,7 @@ from uavdaa.guidance.coop_kernel import (
     reciprocal_side,
     treat_rows,
 )
-from uavdaa.guidance.intent import SIDE_CODES
+from uavdaa.guidance.intent import SIDE_CODES, SQ_ANY_TURN, SQ_SENSED, SQ_TRUST
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -63,6 +63,7 @@ NONCONFORMING = "nonconforming"  # measured track off its intent by more than co
 ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still seen
 SQUEEZED = "squeezed"  # its intent says it is squeezed: treated as non-cooperative, never left to give way
 TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED, SQUEEZED)
+_SQUEEZED_MODES = {"trust": SQ_TRUST, "sensed": SQ_SENSED, "any-turn": SQ_ANY_TURN}
 _FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
 
 
@@ -131,19 +132,21 @@ class DGCCoop(DGC):
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
-    squeezed_fallback : bool
-        A fresh intent whose sender says it is squeezed (its decisions since its previous broadcast
-        gave up intruder margin under the squeeze rule, or found no heading at all) is treated as
-        non-cooperative: the sender's sensed state and the sensor's sigma, and it is never left out
-        to give way (treatment 'squeezed'). False reads it as any other intent (the rule before).
+    squeezed_intent : {'sensed', 'any-turn', 'trust'}
+        How a fresh intent is read whose sender says it is squeezed (a decision since its previous
+        broadcast gave up intruder margin under the squeeze rule, or found no heading at all): such
+        a sender is never left out to give way (treatment 'squeezed'), and is 'sensed', the paper's
+        non-cooperative intruder (its sensed state and the sensor's sigma), or 'any-turn', predicted
+        along its intent with sigma ``intent_sigma`` + 2 V a / 3 (3 sigma covers any turn since the
+        stamp). 'trust' reads it as any other intent (the rule before).
 
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
     ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
-    >>> law.squeezed_fallback
-    True
+    >>> law.squeezed_intent
+    'sensed'
     """
 
     name = "dgc-coop"
@@ -155,14 +158,14 @@ class DGCCoop(DGC):
     intent_sigma_growth: float = 0.0
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
-    squeezed_fallback: bool = True
+    squeezed_intent: str = "sensed"
 
     def validate(self):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
-        if not isinstance(p["squeezed_fallback"], bool):
-            raise ValueError(f"squeezed_fallback: must be true or false, got {p['squeezed_fallback']!r}")
+        if p["squeezed_intent"] not in _SQUEEZED_MODES:
+            raise ValueError(f"squeezed_intent: must be one of {sorted(_SQUEEZED_MODES)}, got {p['squeezed_intent']!r}")
         for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn", "give_way_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
@@ -182,7 +185,7 @@ class DGCCoop(DGC):
         prm[keys] = (
             p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
             p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS,
-            p["unannounced_turn"], p["give_way_turn"], 1.0 if p["squeezed_fallback"] else 0.0)
+            p["unannounced_turn"], p["give_way_turn"], float(_SQUEEZED_MODES[p["squeezed_intent"]]))
         self._cache("_coop_prm", prm)
 
     def coop_config(self):
@@ -225,7 +228,8 @@ class DGCCoop(DGC):
         cov = world.intruder_cov
         if cov is not None:
             cov = np.array(cov, dtype=float, copy=True)
-            coop = np.array([treatment.get(i) == COOPERATIVE for i in ids], dtype=bool)
+            predicted = (COOPERATIVE, SQUEEZED) if self.squeezed_intent == "any-turn" else (COOPERATIVE,)
+            coop = np.array([treatment.get(i) in predicted for i in ids], dtype=bool)
             if coop.any():
                 cov[coop] = np.eye(2) * (sig[coop] ** 2)[:, None, None]  # sigma(a), isotropic
             cov = cov[keep]

@@ -232,20 +232,24 @@ def _last_waypoint(plan):
 
 # treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
 T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED, T_SQUEEZED = range(8)
+# how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`)
+SQ_TRUST, SQ_SENSED, SQ_ANY_TURN = 0, 1, 2
 
 
 @numba.njit(cache=True)
 def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
                  own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
-                 out_vel, out_age, squeezed, squeezed_fallback):
+                 out_vel, out_age, squeezed, squeezed_mode):
     """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
 
     ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
     the intent-predicted positions and velocities of the cooperative ones into ``out_pos`` /
     ``out_vel``, the messages' ages (s) into ``out_age``, and returns the (k,) treatment codes (T_*).
-    ``squeezed`` (V, K) flags the messages whose sender was squeezed; with ``squeezed_fallback`` such a
-    fresh message gives ``T_SQUEEZED`` (the sender is treated as non-cooperative: its measured state,
-    never left out to give way), else it is read as any other.
+    ``squeezed`` (V, K) flags the messages whose sender was squeezed; such a fresh message gives
+    ``T_SQUEEZED`` (never left out to give way) with ``squeezed_mode`` ``SQ_SENSED`` (the sender is
+    treated as non-cooperative: nothing is written, its sensed row stands) or ``SQ_ANY_TURN`` (once it
+    conforms, its intent's prediction is written, to be read with the any-turn bound of
+    `age_margin_kernel`); with ``SQ_TRUST`` it is read as any other.
     """
     k = v.shape[0]
     code = np.empty(k, dtype=np.int64)
@@ -264,7 +268,8 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
         if age > stale_after:
             code[r] = T_STALE
             continue
-        if squeezed_fallback and squeezed[j, q]:
+        flagged = squeezed_mode != SQ_TRUST and squeezed[j, q]
+        if flagged and squeezed_mode == SQ_SENSED:
             code[r] = T_SQUEEZED
             continue
         px = position[j, q, 0]
@@ -310,12 +315,12 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
         if not (math.hypot(px - meas[r, 0], py - meas[r, 1]) <= bound):
             code[r] = T_NONCONFORMING
             continue
-        code[r] = T_COOPERATIVE
+        code[r] = T_SQUEEZED if flagged else T_COOPERATIVE
         out_pos[r, 0] = px
         out_pos[r, 1] = py
         out_vel[r, 0] = vx
         out_vel[r, 1] = vy
-        if rank[j] > own_rank:
+        if rank[j] > own_rank and not flagged:
             rx = px - own_x
             ry = py - own_y
             wx = vx - own_vx
@@ -343,7 +348,8 @@ def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, give_way_turn, 
     cooperative one (``T_COOPERATIVE``: taken into the bands) when its intent comes within
     R0 + delta_g(a) of the own ship's current track over ``horizon`` s, where delta_g is delta with
     the turn max(``turn``, ``give_way_turn``): a vehicle is left to give way only on what it may
-    have done since its stamp (``give_way_turn`` = pi: any turn, delta_g = 2 V a + 3 growth a).
+    have done since its stamp (``give_way_turn`` = pi: any turn, delta_g = 2 V a + 3 growth a). A
+    squeezed row (``T_SQUEEZED``) gets the any-turn bound in its sigma: sigma0 + (2 V + 3 growth) a / 3.
     ``pos``, ``vel`` (k, 2) are the intent-predicted states (`treat_kernel`'s outputs); ``code``
     (k,) is changed in place. With ``turn`` = ``give_way_turn`` = ``growth`` = 0 nothing changes.
 
@@ -361,6 +367,9 @@ def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, give_way_turn, 
     (True, 3.0)
     """
     for r in range(code.shape[0]):
+        if code[r] == T_SQUEEZED:
+            out_sigma[r] = sigma0 + max(age[r], 0.0) * (2.0 * math.hypot(vel[r, 0], vel[r, 1]) + 3.0 * growth) / 3.0
+            continue
         if code[r] != T_COOPERATIVE and code[r] != T_GIVE_WAY:
             continue
         a = max(age[r], 0.0)
