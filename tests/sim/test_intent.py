@@ -42,6 +42,7 @@ def test_scenario_without_the_new_keys_reads_back_unchanged():
 @pytest.mark.parametrize("bad, where", [
     ("parameters.intent.loss=1.5", "parameters.intent.loss"),
     ("parameters.intent.rate_hz=0", "parameters.intent.rate_hz"),
+    ("parameters.intent.on_change=3", "parameters.intent.on_change"),
     ("vehicles.1.cooperative=3", "vehicles[1].cooperative"),
     ("vehicles.0.departure=5", "vehicles[0].departure"),
     ("vehicles.1.departure=-1", "vehicles[1].departure"),
@@ -113,8 +114,11 @@ def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announc
                       "sees": "all", "cooperative": True} for i, s, h, g in _UTM5_SQUEEZE]
     sc = scenario_from_dict(d)
     lows, recs = {}, {}
-    for mode in ("trust", "sensed"):
-        flo = {"dgc-coop": {"squeezed_intent": mode}}
+    for mode in ("trust", "sensed", "sensed+on_change"):
+        flo = {"dgc-coop": {"squeezed_intent": mode.split("+")[0]}}
+        if mode.endswith("on_change"):
+            d["parameters"]["intent"] = {"on_change": True}
+            sc = scenario_from_dict(d)
         e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
         f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
         np.testing.assert_array_equal(f.positions, e.positions)
@@ -125,6 +129,36 @@ def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announc
     assert lows["trust"] < 0.98 * R0 <= lows["sensed"]
     assert any(r.squeezed for r in recs["trust"])  # uav176 gave up intruder margin
     assert any("squeezed" in r.treatment.values() for r in recs["sensed"])  # and heard the others' squeezes
+
+
+@pytest.mark.parametrize("latency", [0.0, 0.35])
+def test_on_change_a_sender_broadcasts_when_its_resolution_changes(latency):
+    """With ``on_change`` a message goes out at the first tick at which the sender's resolution
+    (resolving, side, defining vehicle) or squeeze no longer matches its latest message, besides every
+    period; without it only on the period. Received ``latency`` later (rounded up to steps)."""
+    from types import SimpleNamespace
+
+    pos, speed, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([14.0, 14.0]), np.array([True, True])
+    # vehicle 1's decisions by step: clear until 3, left against vehicle 0 from 3, right from 6, squeezed at 13
+    plan = {k: ("clear", None, False) for k in range(3)}
+    plan.update({k: ("resolving", "left", False) for k in range(3, 6)})
+    plan.update({k: ("resolving", "right", k == 13) for k in range(6, 30)})
+    heard = {}
+    for on_change in (False, True):
+        net = IntentNetwork(_coop(rate_hz=1.0, latency_s=latency, on_change=str(on_change).lower()), seed=0)
+        stamps = []
+        for k in range(30):
+            net.tick(k, pos, speed, active)
+            st = net.r_stamp[0, 1]
+            if np.isfinite(st) and (not stamps or stamps[-1] != round(st, 6)):
+                stamps.append(round(st, 6))
+            status, side, sq = plan[k]
+            net.decided(1, SimpleNamespace(status=status, side=side, target=0.2, defining_object="uav0" if side else None,
+                                           squeezed=sq))
+        heard[on_change] = stamps
+    assert heard[False] == [0.0, 1.0, 2.0]
+    # a decision is broadcast at the next step's tick: left decided at 3, right at 6, squeezed at 13
+    assert heard[True] == [0.0, 0.4, 0.7, 1.0, 1.4, 2.0]
 
 
 def _reference_network(coop, period, delay, loss, rng, steps, active):

@@ -57,12 +57,15 @@ class IntentParams:
     """How cooperative vehicles share intent (``parameters.intent``; docs/scenario-format.md).
 
     ``rate_hz`` broadcasts per second, ``latency_s`` delay from broadcast to reception (s),
-    ``loss`` the probability that one receiver misses one broadcast (independent draws).
+    ``loss`` the probability that one receiver misses one broadcast (independent draws);
+    ``on_change`` a sender also broadcasts at once when its resolution changes (its resolving
+    status, side or defining vehicle) or it becomes squeezed, besides every period.
     """
 
     rate_hz: float = 1.0
     latency_s: float = 0.0
     loss: float = 0.0
+    on_change: bool = False
 
 
 def default_nmac_radius(R0: float, separation: str | None) -> float:
@@ -315,8 +318,12 @@ def _sensor(d, path):
 
 
 def _intent(d, path):
-    _check_keys(d, path, ("rate_hz", "latency_s", "loss"))
+    _check_keys(d, path, ("rate_hz", "latency_s", "loss", "on_change"))
+    on_change = d.get("on_change", False)
+    if not isinstance(on_change, bool):
+        _fail(f"{path}.on_change", f"expected true or false, got {on_change!r}")
     return IntentParams(
+        on_change=on_change,
         rate_hz=_number(d.get("rate_hz", 1.0), f"{path}.rate_hz", positive=True, maximum=1e3, minimum_positive=1e-6),
         latency_s=_number(d.get("latency_s", 0.0), f"{path}.latency_s", nonneg=True, maximum=1e4),
         loss=_probability(d.get("loss", 0.0), f"{path}.loss"),
@@ -614,6 +621,8 @@ def scenario_to_dict(s: Scenario) -> dict:
         params["lookahead_time"] = p.lookahead_time
     if p.intent != IntentParams():  # written only when set, so a scenario without it reads back unchanged
         params["intent"] = dict(rate_hz=p.intent.rate_hz, latency_s=p.intent.latency_s, loss=p.intent.loss)
+        if p.intent.on_change:
+            params["intent"]["on_change"] = True
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}

@@ -12,6 +12,11 @@ from the run's seed with `INTENT_STREAM_KEY`, so the sensor noise of a run is th
 without intent sharing. A receiver holds the latest message of each sender it received, for at
 most `HISTORY` broadcast periods (then it is gone, as if lost).
 
+With ``on_change`` a sender also broadcasts at any step at which what its latest message said of its
+resolution no longer holds: it resolves or stops resolving, changes its side or the vehicle it
+resolves against, or is squeezed where its last message said it was not (as ASTM F3548 updates an
+operational intent when it changes); the periodic broadcasts go on as before.
+
 Priority ranks are the vehicles' order in the scenario (the order the flights were filed: first
 filed, first served); `uavdaa.guidance.dgc_coop` documents what the law does with them.
 """
@@ -55,6 +60,7 @@ class IntentNetwork:
         self.period = max(1, int(round(1.0 / (ip.rate_hz * p.dt))))
         self.delay = max(0, int(math.ceil(ip.latency_s / p.dt - 1e-9)))
         self.loss = float(ip.loss)
+        self.on_change = bool(ip.on_change)
         self.rng = np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(INTENT_STREAM_KEY,)))
         K = self.slots = self.delay // self.period + HISTORY
         self.plan = np.array([v.goal for v in vs], dtype=float).reshape(n, 1, 2)  # the plan: the goal
@@ -73,7 +79,8 @@ class IntentNetwork:
         self.r_slot = np.zeros((n, n), dtype=np.int64)
         # the broadcasts in transit, a ring by broadcast number: due step (-1: none), stamp, the
         # senders' slots and who receives it (receiver, sender)
-        T = self.delay // self.period + 2
+        # (by step instead when a broadcast may come at any step: on_change)
+        T = self.delay + 2 if self.on_change else self.delay // self.period + 2
         self.p_due = np.full(T, -1, dtype=np.int64)
         self.p_stamp = np.zeros(T)
         self.p_slot = np.zeros((T, n), dtype=np.int64)
@@ -110,8 +117,8 @@ class IntentNetwork:
         return self.m_squeezed, self.res_squeezed
 
     def settings(self):
-        """(dt, period, delay, loss) as `intent_tick` reads them."""
-        return np.array([self.dt, self.period, self.delay, self.loss])
+        """(dt, period, delay, loss, on_change) as `intent_tick` reads them."""
+        return np.array([self.dt, self.period, self.delay, self.loss, 1.0 if self.on_change else 0.0])
 
     def decided(self, i: int, record) -> None:
         """Vehicle ``i``'s law decided with ``record``: what its next broadcast says of its resolution."""
@@ -158,32 +165,55 @@ def _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot):
 
 
 @numba.njit(cache=True)
+def _changed(s, count, m_resolving, m_side, m_defining, m_squeezed, res_resolving, res_side, res_defining,
+             res_squeezed):
+    """Whether sender s's latest decisions no longer say what its latest message did: it resolves or stops
+    resolving, changes side or defining vehicle, or is squeezed where the message said it was not."""
+    c = count[s]
+    if c == 0:
+        return True
+    q = (c - 1) % m_resolving.shape[1]
+    if m_resolving[s, q] != res_resolving[s]:
+        return True
+    if res_resolving[s] and (m_side[s, q] != res_side[s] or m_defining[s, q] != res_defining[s]):
+        return True
+    return res_squeezed[s] and not m_squeezed[s, q]
+
+
+@numba.njit(cache=True)
 def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim,
                 m_defining, r_stamp, r_slot, p_due, p_stamp, p_slot, p_got, tally, res_resolving, res_side, res_aim,
                 res_defining, rng, m_squeezed, res_squeezed):
     """Step ``k`` of the network: every active cooperative vehicle broadcasts (on the period), then
     what is due is delivered. A broadcast carries ``res_squeezed`` (squeezed since the previous
-    broadcast) into ``m_squeezed`` and resets it. The loss draws are ``rng.random()`` per (receiver, sender) in that
-    order, every receiver included (as ``rng.random((vehicles, senders))``)."""
+    broadcast) into ``m_squeezed`` and resets it. With on_change (``settings[4]``) a sender whose
+    resolution differs from its latest message's (`_changed`) broadcasts at any step. The loss draws
+    are ``rng.random()`` per (receiver, sender) in that order, every receiver included (as
+    ``rng.random((vehicles, senders))``)."""
     dt = settings[0]
     period = int(settings[1])
     delay = int(settings[2])
     loss = settings[3]
     n = coop.shape[0]
     _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot)
-    if k % period == 0:
+    on_change = settings.shape[0] > 4 and settings[4] > 0.5
+    periodic = k % period == 0
+    if periodic or on_change:
         t = k * dt
+        K = m_stamp.shape[1]
+        send = np.zeros(n, dtype=np.bool_)
         m = 0
         for s in range(n):
-            if coop[s] and active[s]:
+            if coop[s] and active[s] and (periodic or _changed(s, count, m_resolving, m_side, m_defining, m_squeezed,
+                                                               res_resolving, res_side, res_defining, res_squeezed)):
+                send[s] = True
                 m += 1
         if m > 0:
-            K = m_stamp.shape[1]
-            e = (k // period) % p_due.shape[0]
+            e = (k % p_due.shape[0]) if on_change else (k // period) % p_due.shape[0]
             senders = np.empty(m, dtype=np.int64)
             m = 0
             for s in range(n):
-                if coop[s] and active[s]:
+                if send[s]:
                     senders[m] = s
                     m += 1
                     q = count[s] % K
