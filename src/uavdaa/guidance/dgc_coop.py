@@ -19,9 +19,17 @@ of it. Per intruder, per decision:
   within R0 + delta_g(a) of the stand-on vehicle's current track within ``give_way_horizon`` s,
   delta_g(a) = V a min(max(``unannounced_turn``, ``give_way_turn``), 2): by default (pi) 2 V a,
   wherever the intruder may have turned since the stamp of its message;
-* **reciprocity**: when a vehicle resolves against a cooperative intruder of higher priority
-  that is itself resolving against it, it takes the intruder's sense of rotation, so the two
-  never mirror each other (both turn right or both turn left, each in its own frame).
+* **a squeezed sender** (its fresh intent says that a decision since its previous broadcast found
+  every heading blocked: the squeeze rule gave up intruder margin, or no heading was free) is
+  never left out to give way, whatever the ranks: it cannot keep R0 from anyone, so the
+  responsibility for the pair passes to the receiver; and it is not predicted along the aim it
+  announced, which it does not hold while it chatters between slivers of free headings: it is the
+  paper's non-cooperative intruder (``squeezed_intent='sensed'``, the default: sensed state,
+  sensor sigma) or is predicted with the any-turn bound in its sigma, ``intent_sigma`` + 2 V a / 3
+  (``'any-turn'``); ``'trust'`` is the rule before (treatment 'squeezed', docs/algorithm.md);
+* **reciprocity**: when a vehicle resolves against a cooperative intruder (not a squeezed one) of
+  higher priority that is itself resolving against it, it takes the intruder's sense of rotation,
+  so the two never mirror each other (both turn right or both turn left, each in its own frame).
 """
 from __future__ import annotations
 

@@ -365,6 +365,11 @@ def age_margin_kernel(code, pos, vel, age, sigma0, growth, turn, give_way_turn, 
     ...                   0.0, math.pi, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
     >>> int(code[0]) == T_COOPERATIVE, float(sig[0])  # its sigma in the bands stays sigma0 (turn = 0)
     (True, 3.0)
+    >>> code = np.array([T_SQUEEZED])  # a squeezed sender 0.6 s old: 3 + 2 * 14 * 0.6 / 3 = 8.6 m, whatever turn
+    >>> age_margin_kernel(code, np.array([[200.0, 60.0]]), np.array([[-14.0, 0.0]]), np.array([0.6]), 3.0, 0.0,
+    ...                   0.0, 0.0, 0.0, 0.0, 14.0, 0.0, 50.0, 10.0, sig)
+    >>> int(code[0]) == T_SQUEEZED, round(float(sig[0]), 9)
+    (True, 8.6)
     """
     for r in range(code.shape[0]):
         if code[r] == T_SQUEEZED:

@@ -345,7 +345,9 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
     A cooperative vehicle flying DGC-coop decides as `DGCCoop.command`: `treat_rows` on its row
     (``net``: the intent network's arrays, ``t`` the time), the DGC kernel on the rows kept, then
     `reciprocal_side` and, when it names a side, the kernel again with that side kept; every
-    cooperative vehicle's decision is what its next broadcast says of its resolution.
+    cooperative vehicle's decision is what its next broadcast says of its resolution, and a squeezed
+    decision (escape, inside, or intruder margin given up: `DGCRecord.squeezed`) marks the next
+    broadcast squeezed (``net[25]``).
     """
     coop, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim, m_defining = net[0], net[2], net[3], net[4], net[5], \
         net[6], net[7], net[8]
