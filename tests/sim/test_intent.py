@@ -102,33 +102,33 @@ _UTM5_SQUEEZE = (("uav176", [-740.18, -1467.89], -15.21, [-2252.346, -2426.548])
 
 def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announced():
     """The cluster of the utm:5 trace (docs/algorithm.md, "A squeezed sender says so"), flown anew for
-    12 s among the zones of utm:5: with the squeeze flag ignored (the rule before, 'trust') uav176,
-    squeezed (intruder margin given up), passes uav329 inside 0.98 R0; with the default ('sensed') its
-    receivers treat it as non-cooperative and the fleet keeps 0.98 R0. Separation is judged on the flown
-    positions; both engines fly both bit for bit (dense sensing)."""
+    12 s among the zones of utm:5: with the rule before (the squeeze flag ignored, 'trust', periodic
+    broadcasts) uav176, squeezed (intruder margin given up), passes uav329 inside 0.98 R0; with its
+    receivers treating it as non-cooperative ('sensed'), periodic or by default also broadcasting on
+    each change, the fleet keeps 0.98 R0. Separation is judged on the flown positions; both engines fly
+    each bit for bit (dense sensing)."""
     from uavdaa.sim.fleet import simulate_fleet
 
     d = utm(5)
     d["parameters"]["time_limit"] = 12.0
     d["vehicles"] = [{"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop",
                       "sees": "all", "cooperative": True} for i, s, h, g in _UTM5_SQUEEZE]
-    sc = scenario_from_dict(d)
     lows, recs = {}, {}
-    for mode in ("trust", "sensed", "sensed+on_change"):
-        flo = {"dgc-coop": {"squeezed_intent": mode.split("+")[0]}}
-        if mode.endswith("on_change"):
-            d["parameters"]["intent"] = {"on_change": True}
-            sc = scenario_from_dict(d)
+    for mode, on_change in (("trust", False), ("sensed", False), ("sensed", True)):
+        d["parameters"]["intent"] = {"on_change": on_change}
+        sc = scenario_from_dict(d)
+        flo = {"dgc-coop": {"squeezed_intent": mode}}
         e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
         f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
         np.testing.assert_array_equal(f.positions, e.positions)
         P = e.positions
-        lows[mode] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4) for b in range(a + 1, 4))
-        recs[mode] = e.records
+        lows[mode, on_change] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4)
+                                    for b in range(a + 1, 4))
+        recs[mode, on_change] = e.records
     R0 = sc.parameters.R0
-    assert lows["trust"] < 0.98 * R0 <= lows["sensed"]
-    assert any(r.squeezed for r in recs["trust"])  # uav176 gave up intruder margin
-    assert any("squeezed" in r.treatment.values() for r in recs["sensed"])  # and heard the others' squeezes
+    assert lows["trust", False] < 0.98 * R0 <= min(lows["sensed", False], lows["sensed", True])
+    assert any(r.squeezed for r in recs["trust", False])  # uav176 gave up intruder margin
+    assert any("squeezed" in r.treatment.values() for r in recs["sensed", False])  # and heard the others' squeezes
 
 
 @pytest.mark.parametrize("latency", [0.0, 0.35])
@@ -192,7 +192,7 @@ def _reference_network(coop, period, delay, loss, rng, steps, active):
 def test_compiled_network_delivers_as_the_fifo_reference(rate, latency, loss):
     n = 5
     d = {"format": "uavdaa-scenario/1", "name": "t",
-         "parameters": {"intent": {"rate_hz": rate, "latency_s": latency, "loss": loss}},
+         "parameters": {"intent": {"rate_hz": rate, "latency_s": latency, "loss": loss, "on_change": False}},
          "vehicles": [{"id": f"v{i}", "start": [100.0 * i, 0.0], "goal": [100.0 * i, 900.0], "speed": 14.0,
                        "cooperative": i != 2} for i in range(n)]}
     sc = scenario_from_dict(d)

@@ -59,13 +59,14 @@ class IntentParams:
     ``rate_hz`` broadcasts per second, ``latency_s`` delay from broadcast to reception (s),
     ``loss`` the probability that one receiver misses one broadcast (independent draws);
     ``on_change`` a sender also broadcasts at once when its resolution changes (its resolving
-    status, side or defining vehicle) or it becomes squeezed, besides every period.
+    status, side or defining vehicle) or it becomes squeezed, besides every period (the default:
+    docs/algorithm.md, "A squeezed sender says so", measured it).
     """
 
     rate_hz: float = 1.0
     latency_s: float = 0.0
     loss: float = 0.0
-    on_change: bool = False
+    on_change: bool = True
 
 
 def default_nmac_radius(R0: float, separation: str | None) -> float:
@@ -319,7 +320,7 @@ def _sensor(d, path):
 
 def _intent(d, path):
     _check_keys(d, path, ("rate_hz", "latency_s", "loss", "on_change"))
-    on_change = d.get("on_change", False)
+    on_change = d.get("on_change", True)
     if not isinstance(on_change, bool):
         _fail(f"{path}.on_change", f"expected true or false, got {on_change!r}")
     return IntentParams(
@@ -621,8 +622,8 @@ def scenario_to_dict(s: Scenario) -> dict:
         params["lookahead_time"] = p.lookahead_time
     if p.intent != IntentParams():  # written only when set, so a scenario without it reads back unchanged
         params["intent"] = dict(rate_hz=p.intent.rate_hz, latency_s=p.intent.latency_s, loss=p.intent.loss)
-        if p.intent.on_change:
-            params["intent"]["on_change"] = True
+        if p.intent.on_change != IntentParams.on_change:
+            params["intent"]["on_change"] = p.intent.on_change
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}

@@ -12,7 +12,7 @@ from the run's seed with `INTENT_STREAM_KEY`, so the sensor noise of a run is th
 without intent sharing. A receiver holds the latest message of each sender it received, for at
 most `HISTORY` broadcast periods (then it is gone, as if lost).
 
-With ``on_change`` a sender also broadcasts at any step at which what its latest message said of its
+With ``on_change`` (the default) a sender also broadcasts at any step at which what its latest message said of its
 resolution no longer holds: it resolves or stops resolving, changes its side or the vehicle it
 resolves against, or is squeezed where its last message said it was not (as ASTM F3548 updates an
 operational intent when it changes); the periodic broadcasts go on as before.
