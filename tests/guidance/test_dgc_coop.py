@@ -420,14 +420,16 @@ def test_a_give_way_vehicle_left_out_clears_the_own_track_wherever_it_turned(rx,
     assert np.hypot(*(true[None] + w[None] * t[:, None]).T).min() > law.R0 - 1e-6
 
 
-def _ring200_cluster(give_way_turn):
+def _ring200_cluster(give_way_turn, on_change=False):
     """Four vehicles of ring:200 as they flew at t = 456 s (positions, headings, goals, filing order),
-    cooperative dgc-coop on fresh 1 Hz intent, flown anew for 15 s."""
+    cooperative dgc-coop on fresh 1 Hz intent (periodic broadcasts unless ``on_change``, as when the
+    cluster was traced), flown anew for 15 s."""
     from uavdaa.scenario.builtin import ring
     from uavdaa.scenario.model import scenario_from_dict
 
     d = ring(200)
     d["parameters"]["time_limit"] = 15.0
+    d["parameters"]["intent"] = {"on_change": on_change}
     d["vehicles"] = [
         {"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop", "sees": "all",
          "cooperative": True}
@@ -441,8 +443,9 @@ def _ring200_cluster(give_way_turn):
 def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_default():
     """uav22 (give-way) turns after its first broadcast; with the intent taken as exact (give_way_turn
     = 0) uav6 leaves it out while the true pair closes from 64 m to below 0.98 R0; by default uav6
-    takes it back into its bands within the period and the fleet keeps 0.98 R0. Separation is judged
-    on the flown positions; both engines fly it bit for bit (dense sensing)."""
+    takes it back into its bands within the period and the fleet keeps 0.98 R0 (periodic broadcasts, as
+    traced; with each change broadcast at once, the default, even the exact-intent rule keeps it).
+    Separation is judged on the flown positions; both engines fly it bit for bit (dense sensing)."""
     from uavdaa.sim.fleet import simulate_fleet
 
     lows = {}
@@ -467,3 +470,12 @@ def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_def
             assert wrong > 0
     R0 = sc.parameters.R0
     assert lows[0.0] < 0.98 * R0 <= lows[math.pi]
+    # broadcasting each change of resolution at once (on_change, the default) keeps it even with the
+    # intent taken as exact: uav22's turn is announced the step after it is decided
+    sc, flo = _ring200_cluster(0.0, on_change=True)
+    e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
+    f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
+    np.testing.assert_array_equal(f.positions, e.positions)
+    P = e.positions
+    assert min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4) for b in range(a + 1, 4)) >= \
+        0.98 * R0

@@ -78,7 +78,7 @@ def test_a_broadcast_says_whether_its_sender_was_squeezed_since_the_last_one():
     (a squeeze between two broadcasts is not missed), and each broadcast starts afresh."""
     from types import SimpleNamespace
 
-    net = IntentNetwork(_coop(rate_hz=1.0), seed=0)
+    net = IntentNetwork(_coop(rate_hz=1.0, on_change="false"), seed=0)  # periodic broadcasts only
     pos, speed, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([14.0, 14.0]), np.array([True, True])
     squeezed_at = {3, 4, 25}  # steps at which vehicle 1's decision is squeezed
     said = {}
@@ -277,7 +277,9 @@ def test_the_reciprocal_rule_flies_alike_on_both_engines(monkeypatch):
         sim = Simulation(sc, seed=2, record_decisions=False)
         st = FleetStepper(sc, seed=2, sensing="dense")
         while not sim.done:
-            for net, head in ((sim.intent, sim.heading), (st.intent, st.heading)):
+            # from step 1: the step loop's tick of step 0 ran when it was made (to reset the laws), the
+            # fleet stepper's runs in its first step
+            for net, head in ((sim.intent, sim.heading), (st.intent, st.heading)) if sim.k > 0 else ():
                 net.res_resolving[0], net.res_side[0], net.res_aim[0], net.res_defining[0] = (True, their_side,
                                                                                               head[0], 1)
             sim.step()
