@@ -42,6 +42,7 @@ def test_scenario_without_the_new_keys_reads_back_unchanged():
 @pytest.mark.parametrize("bad, where", [
     ("parameters.intent.loss=1.5", "parameters.intent.loss"),
     ("parameters.intent.rate_hz=0", "parameters.intent.rate_hz"),
+    ("parameters.intent.on_change=3", "parameters.intent.on_change"),
     ("vehicles.1.cooperative=3", "vehicles[1].cooperative"),
     ("vehicles.0.departure=5", "vehicles[0].departure"),
     ("vehicles.1.departure=-1", "vehicles[1].departure"),
@@ -70,6 +71,94 @@ def test_network_rate_latency_and_loss():
         lossy.tick(k, pos, np.array([14.0, 14.0]), np.array([True, True]))
     n = lossy.broadcasts  # each broadcast has one receiver here
     assert abs(lossy.lost / n - 0.3) < 5 * math.sqrt(0.3 * 0.7 / n)
+
+
+def test_a_broadcast_says_whether_its_sender_was_squeezed_since_the_last_one():
+    """The squeezed flag of a message is the OR of its sender's decisions since the previous broadcast
+    (a squeeze between two broadcasts is not missed), and each broadcast starts afresh."""
+    from types import SimpleNamespace
+
+    net = IntentNetwork(_coop(rate_hz=1.0, on_change="false"), seed=0)  # periodic broadcasts only
+    pos, speed, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([14.0, 14.0]), np.array([True, True])
+    squeezed_at = {3, 4, 25}  # steps at which vehicle 1's decision is squeezed
+    said = {}
+    for k in range(40):
+        net.tick(k, pos, speed, active)
+        if k % net.period == 0:
+            said[k] = bool(net.view(0, [1], k * 0.1).take([0]).squeezed[0])
+        rec = SimpleNamespace(status="resolving", side="left", target=0.3, defining_object=None,
+                              squeezed=k in squeezed_at)
+        net.decided(1, rec)
+    assert said == {0: False, 10: True, 20: False, 30: True}
+
+
+# four vehicles of utm:5 (seed 0) as they flew at t = 379 s with the rule before (`squeezed_intent='trust'`),
+# beside nfz_west and hangars of the tile at (-625, -1875): (id, start, heading_deg, goal), in filing order
+_UTM5_SQUEEZE = (("uav176", [-740.18, -1467.89], -15.21, [-2252.346, -2426.548]),
+                 ("uav309", [-855.51, -1437.42], 22.93, [1420.194, -1409.199]),
+                 ("uav329", [-678.32, -1499.62], 85.48, [-765.964, -1087.382]),
+                 ("uav352", [-802.84, -1437.6], -37.23, [92.783, -2118.241]))
+
+
+def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announced():
+    """The cluster of the utm:5 trace (docs/algorithm.md, "A squeezed sender says so"), flown anew for
+    12 s among the zones of utm:5: with the rule before (the squeeze flag ignored, 'trust', periodic
+    broadcasts) uav176, squeezed (intruder margin given up), passes uav329 inside 0.98 R0; with its
+    receivers treating it as non-cooperative ('sensed'), periodic or by default also broadcasting on
+    each change, the fleet keeps 0.98 R0. Separation is judged on the flown positions; both engines fly
+    each bit for bit (dense sensing)."""
+    from uavdaa.sim.fleet import simulate_fleet
+
+    d = utm(5)
+    d["parameters"]["time_limit"] = 12.0
+    d["vehicles"] = [{"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop",
+                      "sees": "all", "cooperative": True} for i, s, h, g in _UTM5_SQUEEZE]
+    lows, recs = {}, {}
+    for mode, on_change in (("trust", False), ("sensed", False), ("sensed", True)):
+        d["parameters"]["intent"] = {"on_change": on_change}
+        sc = scenario_from_dict(d)
+        flo = {"dgc-coop": {"squeezed_intent": mode}}
+        e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
+        f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
+        np.testing.assert_array_equal(f.positions, e.positions)
+        P = e.positions
+        lows[mode, on_change] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4)
+                                    for b in range(a + 1, 4))
+        recs[mode, on_change] = e.records
+    R0 = sc.parameters.R0
+    assert lows["trust", False] < 0.98 * R0 <= min(lows["sensed", False], lows["sensed", True])
+    assert any(r.squeezed for r in recs["trust", False])  # uav176 gave up intruder margin
+    assert any("squeezed" in r.treatment.values() for r in recs["sensed", False])  # and heard the others' squeezes
+
+
+@pytest.mark.parametrize("latency", [0.0, 0.35])
+def test_on_change_a_sender_broadcasts_when_its_resolution_changes(latency):
+    """With ``on_change`` a message goes out at the first tick at which the sender's resolution
+    (resolving, side, defining vehicle) or squeeze no longer matches its latest message, besides every
+    period; without it only on the period. Received ``latency`` later (rounded up to steps)."""
+    from types import SimpleNamespace
+
+    pos, speed, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([14.0, 14.0]), np.array([True, True])
+    # vehicle 1's decisions by step: clear until 3, left against vehicle 0 from 3, right from 6, squeezed at 13
+    plan = {k: ("clear", None, False) for k in range(3)}
+    plan.update({k: ("resolving", "left", False) for k in range(3, 6)})
+    plan.update({k: ("resolving", "right", k == 13) for k in range(6, 30)})
+    heard = {}
+    for on_change in (False, True):
+        net = IntentNetwork(_coop(rate_hz=1.0, latency_s=latency, on_change=str(on_change).lower()), seed=0)
+        stamps = []
+        for k in range(30):
+            net.tick(k, pos, speed, active)
+            st = net.r_stamp[0, 1]
+            if np.isfinite(st) and (not stamps or stamps[-1] != round(st, 6)):
+                stamps.append(round(st, 6))
+            status, side, sq = plan[k]
+            net.decided(1, SimpleNamespace(status=status, side=side, target=0.2, defining_object="uav0" if side else None,
+                                           squeezed=sq))
+        heard[on_change] = stamps
+    assert heard[False] == [0.0, 1.0, 2.0]
+    # a decision is broadcast at the next step's tick: left decided at 3, right at 6, squeezed at 13
+    assert heard[True] == [0.0, 0.4, 0.7, 1.0, 1.4, 2.0]
 
 
 def _reference_network(coop, period, delay, loss, rng, steps, active):
@@ -103,7 +192,7 @@ def _reference_network(coop, period, delay, loss, rng, steps, active):
 def test_compiled_network_delivers_as_the_fifo_reference(rate, latency, loss):
     n = 5
     d = {"format": "uavdaa-scenario/1", "name": "t",
-         "parameters": {"intent": {"rate_hz": rate, "latency_s": latency, "loss": loss}},
+         "parameters": {"intent": {"rate_hz": rate, "latency_s": latency, "loss": loss, "on_change": False}},
          "vehicles": [{"id": f"v{i}", "start": [100.0 * i, 0.0], "goal": [100.0 * i, 900.0], "speed": 14.0,
                        "cooperative": i != 2} for i in range(n)]}
     sc = scenario_from_dict(d)
@@ -188,7 +277,9 @@ def test_the_reciprocal_rule_flies_alike_on_both_engines(monkeypatch):
         sim = Simulation(sc, seed=2, record_decisions=False)
         st = FleetStepper(sc, seed=2, sensing="dense")
         while not sim.done:
-            for net, head in ((sim.intent, sim.heading), (st.intent, st.heading)):
+            # from step 1: the step loop's tick of step 0 ran when it was made (to reset the laws), the
+            # fleet stepper's runs in its first step
+            for net, head in ((sim.intent, sim.heading), (st.intent, st.heading)) if sim.k > 0 else ():
                 net.res_resolving[0], net.res_side[0], net.res_aim[0], net.res_defining[0] = (True, their_side,
                                                                                               head[0], 1)
             sim.step()

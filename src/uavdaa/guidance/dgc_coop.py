@@ -19,9 +19,17 @@ of it. Per intruder, per decision:
   within R0 + delta_g(a) of the stand-on vehicle's current track within ``give_way_horizon`` s,
   delta_g(a) = V a min(max(``unannounced_turn``, ``give_way_turn``), 2): by default (pi) 2 V a,
   wherever the intruder may have turned since the stamp of its message;
-* **reciprocity**: when a vehicle resolves against a cooperative intruder of higher priority
-  that is itself resolving against it, it takes the intruder's sense of rotation, so the two
-  never mirror each other (both turn right or both turn left, each in its own frame).
+* **a squeezed sender** (its fresh intent says that a decision since its previous broadcast found
+  every heading blocked: the squeeze rule gave up intruder margin, or no heading was free) is
+  never left out to give way, whatever the ranks: it cannot keep R0 from anyone, so the
+  responsibility for the pair passes to the receiver; and it is not predicted along the aim it
+  announced, which it does not hold while it chatters between slivers of free headings: it is the
+  paper's non-cooperative intruder (``squeezed_intent='sensed'``, the default: sensed state,
+  sensor sigma) or is predicted with the any-turn bound in its sigma, ``intent_sigma`` + 2 V a / 3
+  (``'any-turn'``); ``'trust'`` is the rule before (treatment 'squeezed', docs/algorithm.md);
+* **reciprocity**: when a vehicle resolves against a cooperative intruder (not a squeezed one) of
+  higher priority that is itself resolving against it, it takes the intruder's sense of rotation,
+  so the two never mirror each other (both turn right or both turn left, each in its own frame).
 """
 from __future__ import annotations
 
@@ -45,12 +53,13 @@ from uavdaa.guidance.coop_kernel import (
     C_RC,
     C_SIGMA,
     C_SIZE,
+    C_SQUEEZED,
     C_STALE,
     C_TURN,
     reciprocal_side,
     treat_rows,
 )
-from uavdaa.guidance.intent import SIDE_CODES
+from uavdaa.guidance.intent import SIDE_CODES, SQ_ANY_TURN, SQ_SENSED, SQ_TRUST
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -60,7 +69,9 @@ NO_INTENT = "no-intent"  # cooperative, but no message received yet
 STALE = "stale"  # latest message older than stale_after
 NONCONFORMING = "nonconforming"  # measured track off its intent by more than conformance_bound
 ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still seen
-TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED)
+SQUEEZED = "squeezed"  # its intent says it is squeezed: treated as non-cooperative, never left to give way
+TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED, SQUEEZED)
+_SQUEEZED_MODES = {"trust": SQ_TRUST, "sensed": SQ_SENSED, "any-turn": SQ_ANY_TURN}
 _FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
 
 
@@ -129,12 +140,21 @@ class DGCCoop(DGC):
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
+    squeezed_intent : {'sensed', 'any-turn', 'trust'}
+        How a fresh intent is read whose sender says it is squeezed (a decision since its previous
+        broadcast gave up intruder margin under the squeeze rule, or found no heading at all): such
+        a sender is never left out to give way (treatment 'squeezed'), and is 'sensed', the paper's
+        non-cooperative intruder (its sensed state and the sensor's sigma), or 'any-turn', predicted
+        along its intent with sigma ``intent_sigma`` + 2 V a / 3 (3 sigma covers any turn since the
+        stamp). 'trust' reads it as any other intent (the rule before).
 
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
     ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
+    >>> law.squeezed_intent
+    'sensed'
     """
 
     name = "dgc-coop"
@@ -146,11 +166,14 @@ class DGCCoop(DGC):
     intent_sigma_growth: float = 0.0
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
+    squeezed_intent: str = "sensed"
 
     def validate(self):
         super().validate()
         p = self.params
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
+        if p["squeezed_intent"] not in _SQUEEZED_MODES:
+            raise ValueError(f"squeezed_intent: must be one of {sorted(_SQUEEZED_MODES)}, got {p['squeezed_intent']!r}")
         for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn", "give_way_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
@@ -165,11 +188,12 @@ class DGCCoop(DGC):
         self._cache("_forced_cfg", forced)
         p = self.params
         prm = np.zeros(C_SIZE)
-        keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN]
+        keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
+                C_SQUEEZED]
         prm[keys] = (
             p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
             p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS,
-            p["unannounced_turn"], p["give_way_turn"])
+            p["unannounced_turn"], p["give_way_turn"], float(_SQUEEZED_MODES[p["squeezed_intent"]]))
         self._cache("_coop_prm", prm)
 
     def coop_config(self):
@@ -202,7 +226,7 @@ class DGCCoop(DGC):
                                 float(own.position[1]), own.speed * math.cos(own.heading),
                                 own.speed * math.sin(own.heading), float(iv.time), iv.shares, iv.held_stamp,
                                 iv.held_slot, iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan,
-                                iv.rank, iv.own_rank, self._coop_prm)
+                                iv.rank, iv.own_rank, self._coop_prm, iv.squeezed_table())
         return {ids[q]: TREATMENTS[x] for q, x in enumerate(code) if x >= 0}, keep, pos, vel, sig, code
 
     def command(self, own, world, memory=None) -> Command:
@@ -212,7 +236,8 @@ class DGCCoop(DGC):
         cov = world.intruder_cov
         if cov is not None:
             cov = np.array(cov, dtype=float, copy=True)
-            coop = np.array([treatment.get(i) == COOPERATIVE for i in ids], dtype=bool)
+            predicted = (COOPERATIVE, SQUEEZED) if self.squeezed_intent == "any-turn" else (COOPERATIVE,)
+            coop = np.array([treatment.get(i) in predicted for i in ids], dtype=bool)
             if coop.any():
                 cov[coop] = np.eye(2) * (sig[coop] ** 2)[:, None, None]  # sigma(a), isotropic
             cov = cov[keep]

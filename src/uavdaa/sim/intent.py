@@ -3,12 +3,19 @@
 Every cooperative vehicle (``cooperative: true``) broadcasts its intent every ``1 / rate_hz`` s
 (rounded to whole steps, at least one) from t = 0: its position and speed, its remaining flight
 plan (its goal), and, while its law resolves a conflict, its committed side, the heading it aims
-at and the object it resolves against. Each cooperative receiver gets each broadcast
+at and the object it resolves against, and whether it was squeezed (every heading blocked: its
+law gave up intruder margin under the squeeze rule, or found no heading) at any decision since its
+previous broadcast. Each cooperative receiver gets each broadcast
 ``latency_s`` later (rounded up to whole steps) unless it loses it, with probability ``loss``,
 independently per receiver and broadcast. The loss draws come from their own generator, spawned
 from the run's seed with `INTENT_STREAM_KEY`, so the sensor noise of a run is the same with or
 without intent sharing. A receiver holds the latest message of each sender it received, for at
 most `HISTORY` broadcast periods (then it is gone, as if lost).
+
+With ``on_change`` (the default) a sender also broadcasts at any step at which what its latest message said of its
+resolution no longer holds: it resolves or stops resolving, changes its side or the vehicle it
+resolves against, or is squeezed where its last message said it was not (as ASTM F3548 updates an
+operational intent when it changes); the periodic broadcasts go on as before.
 
 Priority ranks are the vehicles' order in the scenario (the order the flights were filed: first
 filed, first served); `uavdaa.guidance.dgc_coop` documents what the law does with them.
@@ -53,6 +60,7 @@ class IntentNetwork:
         self.period = max(1, int(round(1.0 / (ip.rate_hz * p.dt))))
         self.delay = max(0, int(math.ceil(ip.latency_s / p.dt - 1e-9)))
         self.loss = float(ip.loss)
+        self.on_change = bool(ip.on_change)
         self.rng = np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(INTENT_STREAM_KEY,)))
         K = self.slots = self.delay // self.period + HISTORY
         self.plan = np.array([v.goal for v in vs], dtype=float).reshape(n, 1, 2)  # the plan: the goal
@@ -71,7 +79,8 @@ class IntentNetwork:
         self.r_slot = np.zeros((n, n), dtype=np.int64)
         # the broadcasts in transit, a ring by broadcast number: due step (-1: none), stamp, the
         # senders' slots and who receives it (receiver, sender)
-        T = self.delay // self.period + 2
+        # (by step instead when a broadcast may come at any step: on_change)
+        T = self.delay + 2 if self.on_change else self.delay // self.period + 2
         self.p_due = np.full(T, -1, dtype=np.int64)
         self.p_stamp = np.zeros(T)
         self.p_slot = np.zeros((T, n), dtype=np.int64)
@@ -83,6 +92,9 @@ class IntentNetwork:
         self.res_side = np.zeros(n, dtype=np.int64)
         self.res_aim = np.full(n, np.nan)
         self.res_defining = np.full(n, -1, dtype=np.int64)
+        # squeezed at any decision since the last broadcast (reset by each broadcast), and per message
+        self.res_squeezed = np.zeros(n, dtype=bool)
+        self.m_squeezed = np.zeros((n, K), dtype=bool)
 
     @property
     def broadcasts(self) -> int:
@@ -100,9 +112,13 @@ class IntentNetwork:
                 self.m_aim, self.m_defining, self.r_stamp, self.r_slot, self.p_due, self.p_stamp, self.p_slot,
                 self.p_got, self.tally, self.res_resolving, self.res_side, self.res_aim, self.res_defining)
 
+    def squeeze_arrays(self):
+        """(m_squeezed, res_squeezed): the squeezed flags `intent_tick` broadcasts, after the generator."""
+        return self.m_squeezed, self.res_squeezed
+
     def settings(self):
-        """(dt, period, delay, loss) as `intent_tick` reads them."""
-        return np.array([self.dt, self.period, self.delay, self.loss])
+        """(dt, period, delay, loss, on_change) as `intent_tick` reads them."""
+        return np.array([self.dt, self.period, self.delay, self.loss, 1.0 if self.on_change else 0.0])
 
     def decided(self, i: int, record) -> None:
         """Vehicle ``i``'s law decided with ``record``: what its next broadcast says of its resolution."""
@@ -111,12 +127,14 @@ class IntentNetwork:
         self.res_side[i] = SIDE_CODES.get(getattr(record, "side", None), 0) if resolving else 0
         self.res_aim[i] = float(getattr(record, "target", math.nan)) if resolving else math.nan
         self.res_defining[i] = self.index.get(getattr(record, "defining_object", None), -1) if resolving else -1
+        if getattr(record, "squeezed", False):
+            self.res_squeezed[i] = True
 
     def tick(self, k: int, pos, speed, active) -> None:
         """Step ``k``: broadcast (on the period) and deliver what is due (`intent_tick`)."""
         intent_tick(k, self.settings(), np.ascontiguousarray(pos, dtype=float),
                     np.ascontiguousarray(speed, dtype=float), np.asarray(active, dtype=np.bool_), *self.arrays(),
-                    self.rng)
+                    self.rng, *self.squeeze_arrays())
 
     def view(self, i: int, others, t: float) -> IntentView:
         """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t`` (tables, not copies)."""
@@ -124,7 +142,7 @@ class IntentNetwork:
                           shares=self.coop, held_stamp=self.r_stamp[i], held_slot=self.r_slot[i], stamp=self.m_stamp,
                           position=self.m_pos, speed=self.m_speed, resolving=self.m_resolving, side=self.m_side,
                           aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank, own_index=int(i),
-                          ids=self.ids)
+                          ids=self.ids, squeezed=self.m_squeezed)
 
 
 @numba.njit(cache=True)
@@ -147,31 +165,55 @@ def _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot):
 
 
 @numba.njit(cache=True)
+def _changed(s, count, m_resolving, m_side, m_defining, m_squeezed, res_resolving, res_side, res_defining,
+             res_squeezed):
+    """Whether sender s's latest decisions no longer say what its latest message did: it resolves or stops
+    resolving, changes side or defining vehicle, or is squeezed where the message said it was not."""
+    c = count[s]
+    if c == 0:
+        return True
+    q = (c - 1) % m_resolving.shape[1]
+    if m_resolving[s, q] != res_resolving[s]:
+        return True
+    if res_resolving[s] and (m_side[s, q] != res_side[s] or m_defining[s, q] != res_defining[s]):
+        return True
+    return res_squeezed[s] and not m_squeezed[s, q]
+
+
+@numba.njit(cache=True)
 def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim,
                 m_defining, r_stamp, r_slot, p_due, p_stamp, p_slot, p_got, tally, res_resolving, res_side, res_aim,
-                res_defining, rng):
+                res_defining, rng, m_squeezed, res_squeezed):
     """Step ``k`` of the network: every active cooperative vehicle broadcasts (on the period), then
-    what is due is delivered. The loss draws are ``rng.random()`` per (receiver, sender) in that
-    order, every receiver included (as ``rng.random((vehicles, senders))``)."""
+    what is due is delivered. A broadcast carries ``res_squeezed`` (squeezed since the previous
+    broadcast) into ``m_squeezed`` and resets it. With on_change (``settings[4]``) a sender whose
+    resolution differs from its latest message's (`_changed`) broadcasts at any step. The loss draws
+    are ``rng.random()`` per (receiver, sender) in that order, every receiver included (as
+    ``rng.random((vehicles, senders))``)."""
     dt = settings[0]
     period = int(settings[1])
     delay = int(settings[2])
     loss = settings[3]
     n = coop.shape[0]
     _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot)
-    if k % period == 0:
+    on_change = settings.shape[0] > 4 and settings[4] > 0.5
+    periodic = k % period == 0
+    if periodic or on_change:
         t = k * dt
+        K = m_stamp.shape[1]
+        send = np.zeros(n, dtype=np.bool_)
         m = 0
         for s in range(n):
-            if coop[s] and active[s]:
+            if coop[s] and active[s] and (periodic or _changed(s, count, m_resolving, m_side, m_defining, m_squeezed,
+                                                               res_resolving, res_side, res_defining, res_squeezed)):
+                send[s] = True
                 m += 1
         if m > 0:
-            K = m_stamp.shape[1]
-            e = (k // period) % p_due.shape[0]
+            e = (k % p_due.shape[0]) if on_change else (k // period) % p_due.shape[0]
             senders = np.empty(m, dtype=np.int64)
             m = 0
             for s in range(n):
-                if coop[s] and active[s]:
+                if send[s]:
                     senders[m] = s
                     m += 1
                     q = count[s] % K
@@ -185,6 +227,8 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
                     m_side[s, q] = res_side[s] if resolving else 0
                     m_aim[s, q] = res_aim[s] if resolving else np.nan
                     m_defining[s, q] = res_defining[s] if resolving else -1
+                    m_squeezed[s, q] = res_squeezed[s]
+                    res_squeezed[s] = False
                     p_slot[e, s] = q
             p_got[e, :, :] = False
             for r in range(n):
