@@ -324,3 +324,22 @@ def test_pso_parameters():
         PSO(particles=10)
     with pytest.raises(ValueError, match="max_offset"):
         PSO(max_offset=2.0)
+
+
+def test_orca_decides_without_pyrvo_which_is_only_its_reference(monkeypatch):
+    """The ORCA law is the compiled port of RVO2: with pyrvo unimportable it still decides, and turns off a
+    head-on intruder as ORCA does (to its right, each side taking half); only `rvo2_velocity`, which drives
+    RVO2 itself for the tests, asks for the extra, by name."""
+    import sys
+
+    from uavdaa.guidance.orca import ORCA, rvo2_velocity
+
+    monkeypatch.setitem(sys.modules, "pyrvo", None)  # `import pyrvo` now raises ImportError
+    law = ORCA(R0=50.0)
+    law.prepare()
+    world = intruders([[200.0, 1.0]], [[-14.0, 0.0]])
+    cmd = law.command(own(), world)
+    assert cmd.record.status == "resolving"
+    assert cmd.record.target < -0.05  # away from the intruder, which sits just left of the track
+    with pytest.raises(ImportError, match="pyrvo"):
+        rvo2_velocity(law.params, own(), world, np.array([0]))

@@ -9,7 +9,7 @@ intersection of the half-planes of the reciprocal velocity obstacles over ``time
 the zones over ``time_horizon_obstacles`` (van den Berg, Guy, Lin and Manocha 2011). The
 decision is computed by the compiled port of RVO2 (`uavdaa.guidance.orca_kernel`, the fleet
 stepper's too), which equals RVO2 itself (``pyrvo``, the optional extra ``uavdaa[orca]``, that
-`rvo2_velocity` drives) to the bit. Every agent has the radius R0 / 2, so ORCA keeps the centres
+`rvo2_velocity` drives) to the bit. The law needs no pyrvo: pyrvo is the reference the port is held to. Every agent has the radius R0 / 2, so ORCA keeps the centres
 R0 apart when both sides apply it, and the own ship's centre R0 / 2 from a zone.
 
 The vehicles keep their speed (a unicycle at constant speed, like every law here): the law takes
@@ -37,7 +37,8 @@ def _pyrvo():
     try:
         import pyrvo
     except ImportError:  # pragma: no cover - exercised only without the extra
-        raise ImportError("the 'orca' law needs pyrvo: pip install 'uavdaa[orca]'") from None
+        raise ImportError("rvo2_velocity (RVO2 itself, the ORCA port's reference) needs pyrvo: "
+                          "pip install 'uavdaa[orca]'") from None
     return pyrvo
 
 
@@ -60,7 +61,7 @@ class ORCARecord(DecisionRecord):
 
 @law_config
 class ORCA(LawBase):
-    """ORCA through RVO2 (``pyrvo``), heading-only at constant speed.
+    """ORCA as RVO2 computes it (the compiled port of RVO2), heading-only at constant speed.
 
     Parameters (keyword-only)
     -------------------------
@@ -104,9 +105,6 @@ class ORCA(LawBase):
         m = p["max_neighbors"]
         if isinstance(m, bool) or not isinstance(m, int) or m < 1:
             raise ValueError(f"max_neighbors: must be a positive integer, got {m!r}")
-
-    def prepare(self):
-        _pyrvo()
 
     def command(self, own: OwnState, world: Perception, memory=None) -> Command:
         """Heading rate (rad/s) towards the heading of ORCA's velocity, with its `ORCARecord`.
