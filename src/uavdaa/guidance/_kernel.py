@@ -1063,6 +1063,14 @@ def packed_given_up(packed):
     return packed[packed.shape[0] - 1]
 
 
+@numba.njit(cache=True)
+def decision_squeezed(status, packed):
+    """Whether a decision was squeezed: every heading blocked, so the squeeze rule gave up intruder
+    margin, or no heading was free (``ESCAPE``/``INSIDE``). What a broadcast says of its sender
+    (`DGCRecord.squeezed` and the fleet stepper both ask this)."""
+    return status == ESCAPE or status == INSIDE or packed_given_up(packed) > 0.0
+
+
 def unpack(packed):
     """(info, arc starts, arc lengths, recognised, P, Rp) as views of a packed decision."""
     nm, M, N = int(packed[8]), int(packed[9]), int(packed[10])

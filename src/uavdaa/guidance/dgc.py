@@ -44,6 +44,7 @@ from uavdaa.guidance._kernel import (
     WHY_NO_VERTICAL,
     WHY_NONE,
     dgc_command_3d,
+    decision_squeezed,
     dgc_decide_3d,
     packed_given_up,
     packed_recognised,
@@ -151,8 +152,10 @@ class DGCRecord(DecisionRecord):
 
     @property
     def squeezed(self) -> bool:
-        """Whether every heading was blocked: the squeeze rule gave up intruder margin, or none was free."""
-        return self.status in ("escape", "inside") or self.given_up > 0.0
+        """Whether every heading was blocked: the squeeze rule gave up intruder margin, or none was free
+        (`_kernel.decision_squeezed`, as the fleet stepper asks it)."""
+        code = ESCAPE if self.status == "escape" else INSIDE if self.status == "inside" else CLEAR
+        return bool(decision_squeezed(code, self._packed))
 
     @property
     def _arc_start(self):

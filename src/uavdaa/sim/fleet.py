@@ -64,8 +64,8 @@ from uavdaa.guidance.dgc import (
     ESCAPE,
     INSIDE,
     RESOLVING,
+    decision_squeezed,
     dgc_decide_3d,
-    packed_given_up,
     packed_recognised,
 )
 from uavdaa.guidance.apf import apf_rate_kernel, obstacle_circles
@@ -489,7 +489,7 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
             res_side[i] = side if status == RESOLVING else 0
             res_aim[i] = res[5][3] if status == RESOLVING else np.nan
             res_defining[i] = r_idx[owner] if status == RESOLVING and 0 <= owner < N else -1
-            if status == ESCAPE or status == INSIDE or packed_given_up(res[5]) > 0.0:  # DGCRecord.squeezed
+            if decision_squeezed(status, res[5]):  # as DGCRecord.squeezed
                 net[25][i] = True
         if status == RESOLVING:
             prev_side[i] = side
