@@ -79,7 +79,7 @@ def split(path, steps):
         net = s._net
         c0 = pc()
         if net[22].shape[0] > 0:
-            intent_tick(s.k, net[22], s.pos, pk.speed, s.active, *net[:20], s._irng, net[24], net[25])
+            intent_tick(s.k, net[22], s.pos, pk.speed, s.active, *net[:20], s._irng, net[24], net[25], s.heading, net[26])
         c1 = pc()
         out = F._sense_sparse(s.k, P, s.pos, s.vel, s.active, s.active.copy(), s._S, s._Sv, s._keys, s._noise,
                               s._last, s.rng)
@@ -154,7 +154,7 @@ def _decision_profiler():
                 code, keep = treat_rows(r_idx, r_pos, r_vel, r_sig, pos[i, 0], pos[i, 1],
                                         speed[i] * math.cos(heading[i]), speed[i] * math.sin(heading[i]), t, coop,
                                         r_stamp[i], r_slot[i], m_stamp, m_pos, m_speed, m_resolving, m_aim, plan,
-                                        rank, rank[i], a[:C_SIZE], net[24])
+                                        rank, rank[i], a[:C_SIZE], net[24], net[26])
                 C[1] += cycles() - c1
                 kept = np.flatnonzero(keep)
                 if kept.shape[0] < hi - lo:
@@ -217,7 +217,7 @@ def decisions(path, steps):
         s = copy.deepcopy(st)
         net = s._net
         if net[22].shape[0] > 0:
-            intent_tick(s.k, net[22], s.pos, pk.speed, s.active, *net[:20], s._irng, net[24], net[25])
+            intent_tick(s.k, net[22], s.pos, pk.speed, s.active, *net[:20], s._irng, net[24], net[25], s.heading, net[26])
         out = F._sense_sparse(s.k, P, s.pos, s.vel, s.active, s.active.copy(), s._S, s._Sv, s._keys, s._noise,
                               s._last, s.rng)
         run(s.pos, s.heading, pk.speed, pk.goal, s.active, pk.cfgs, pk.commit, s.prev_side, s.prev_key, out[0],

@@ -51,7 +51,7 @@ def trace(spec, law_params=None, overrides=(), near=65.0):
         pos, vel = P[[b]].copy(), V[[b]].copy()
         c, _ = treat_rows(np.array([b]), pos, vel, np.array([p.sensor.sigma]), P[a, 0], P[a, 1], V[a, 0], V[a, 1], t,
                           coop, r_stamp[a], r_slot[a], m_stamp, m_pos, m_speed, m_resolving, m_aim, plan, rank,
-                          rank[a], prm, m_squeezed)
+                          rank[a], prm, m_squeezed, net[26])
         q, st = r_slot[a, b], r_stamp[a, b]
         held = bool(np.isfinite(st) and m_stamp[b, q] == st)
         resolving = held and bool(m_resolving[b, q])

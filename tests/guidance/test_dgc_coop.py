@@ -276,7 +276,8 @@ def test_compiled_treatment_predicts_as_predict_intent():
     out_p, out_v, out_a = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
     code = treat_kernel(np.arange(n), ref_pos, 10.0, view.shares, view.held_stamp, view.held_slot, view.stamp,
                         view.position, view.speed, view.resolving, view.aim, view.plan, view.rank, 1, 0.0, 0.0, 14.0,
-                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a, view.squeezed_table(), 1)
+                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a, view.squeezed_table(), 1,
+                        view.heading_table(), 0.0, 0.1, 0.0)
     ok = code == T_COOPERATIVE
     assert ok.sum() > n // 2 and np.array_equal(~ok, arrived)
     np.testing.assert_allclose(out_p[ok], ref_pos[ok], atol=1e-9)
@@ -420,10 +421,10 @@ def test_a_give_way_vehicle_left_out_clears_the_own_track_wherever_it_turned(rx,
     assert np.hypot(*(true[None] + w[None] * t[:, None]).T).min() > law.R0 - 1e-6
 
 
-def _ring200_cluster(give_way_turn, on_change=False):
+def _ring200_cluster(give_way_turn, on_change=False, clear_intent="plan"):
     """Four vehicles of ring:200 as they flew at t = 456 s (positions, headings, goals, filing order),
-    cooperative dgc-coop on fresh 1 Hz intent (periodic broadcasts unless ``on_change``, as when the
-    cluster was traced), flown anew for 15 s."""
+    cooperative dgc-coop on fresh 1 Hz intent (periodic broadcasts unless ``on_change``, and clear
+    senders predicted along their plan line, as when the cluster was traced), flown anew for 15 s."""
     from uavdaa.scenario.builtin import ring
     from uavdaa.scenario.model import scenario_from_dict
 
@@ -437,28 +438,22 @@ def _ring200_cluster(give_way_turn, on_change=False):
                            ("uav11", [-170.58, 55.75], [5989.83, 2156.47], 22.84),
                            ("uav22", [-146.14, 113.1], [4905.24, 4057.97], 90.23),
                            ("uav121", [-66.9, 219.16], [-5030.28, -3901.89], 157.48))]
-    return scenario_from_dict(d), {"dgc-coop": {"give_way_turn": give_way_turn}}
+    return scenario_from_dict(d), {"dgc-coop": {"give_way_turn": give_way_turn, "clear_intent": clear_intent}}
 
 
 def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_default():
     """uav22 (give-way) turns after its first broadcast; with the intent taken as exact (give_way_turn
     = 0) uav6 leaves it out while the true pair closes from 64 m to below 0.98 R0; by default uav6
     takes it back into its bands within the period and the fleet keeps 0.98 R0 (periodic broadcasts, as
-    traced; with each change broadcast at once, the default, even the exact-intent rule keeps it).
+    traced; with each change broadcast at once, the default, even the exact-intent rule keeps it, and
+    so it does with a clear sender predicted in its turn back to its plan, ``clear_intent`` 'turn').
     Separation is judged on the flown positions; both engines fly it bit for bit (dense sensing)."""
-    from uavdaa.sim.fleet import simulate_fleet
-
     lows = {}
     for gw in (0.0, math.pi):
-        sc, flo = _ring200_cluster(gw)
-        e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
-        f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
-        np.testing.assert_array_equal(f.positions, e.positions)
-        P = e.positions
-        n = P.shape[1]
-        lows[gw] = min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(n) for b in range(a + 1, n))
+        sc, e, lows[gw] = _fly_cluster(gw)
         if gw == 0.0:
             # the cause, in uav6's records: uav22 left out while its true state closes inside R0
+            P = e.positions
             wrong = 0
             for k, r in enumerate(e.records):
                 if r.treatment.get("uav22") != GIVE_WAY:
@@ -472,10 +467,145 @@ def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_def
     assert lows[0.0] < 0.98 * R0 <= lows[math.pi]
     # broadcasting each change of resolution at once (on_change, the default) keeps it even with the
     # intent taken as exact: uav22's turn is announced the step after it is decided
-    sc, flo = _ring200_cluster(0.0, on_change=True)
+    assert _fly_cluster(0.0, on_change=True)[2] >= 0.98 * R0
+    # a clear sender predicted in its turn back to its plan (clear_intent 'turn', the default) keeps it too,
+    # periodic and with the intent taken as exact
+    assert _fly_cluster(0.0, clear_intent="turn")[2] >= 0.98 * R0
+
+
+def _fly_cluster(give_way_turn, **kw):
+    """`_ring200_cluster` flown on both engines (held to the same positions): (scenario, the step loop's
+    result, the least distance between two of its vehicles)."""
+    from uavdaa.sim.fleet import simulate_fleet
+
+    sc, flo = _ring200_cluster(give_way_turn, **kw)
     e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
     f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
     np.testing.assert_array_equal(f.positions, e.positions)
     P = e.positions
-    assert min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4) for b in range(a + 1, 4)) >= \
-        0.98 * R0
+    n = P.shape[1]
+    return sc, e, min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(n) for b in range(a + 1, n))
+
+
+def _zoh_turn(start, heading, speed, goal, age, K, dt, r_max, sub=400):
+    """Brute force: the unicycle steered to a fixed point as the clear law steers, u = K W(bearing - phi)
+    (at most |W| / dt and r_max) held over each step of dt, integrated by ``sub`` Euler sub-steps per
+    step; from the first step at which the heading is within 1e-3 rad of the bearing it flies straight
+    to the point (its plan). Returns the position and velocity after ``age`` s."""
+    x, y = map(float, start)
+    h = float(heading)
+    t = 0.0
+    turning = True
+    while t < age - 1e-9:
+        step = min(dt, age - t)
+        bearing = math.atan2(goal[1] - y, goal[0] - x)
+        psi = (bearing - h + math.pi) % (2 * math.pi) - math.pi
+        if turning and abs(psi) <= 1e-3:
+            turning = False
+        if not turning:
+            rest = age - t
+            d = math.hypot(goal[0] - x, goal[1] - y)
+            go = min(speed * rest, d)
+            return (np.array([x + go * math.cos(bearing), y + go * math.sin(bearing)]),
+                    speed * np.array([math.cos(bearing), math.sin(bearing)]) if go < d else np.zeros(2))
+        u = math.copysign(min(K * abs(psi), abs(psi) / dt), psi)
+        if r_max > 0:
+            u = max(-r_max, min(r_max, u))
+        hs = step / sub
+        for _ in range(sub):  # midpoint rule on the heading: second order in hs
+            hm = h + 0.5 * u * hs
+            x += speed * hs * math.cos(hm)
+            y += speed * hs * math.sin(hm)
+            h += u * hs
+        t += step
+    return np.array([x, y]), speed * np.array([math.cos(h), math.sin(h)])
+
+
+def _predict_clear(start, heading, speed, goal, age, K, dt, r_max):
+    """treat_kernel's prediction of one clear sender whose message carries ``heading``."""
+    from uavdaa.guidance.intent import T_COOPERATIVE, treat_kernel
+
+    rows = IntentRows(shares=np.ones(1, bool), age=np.array([age]), position=np.array([start], float),
+                      speed=np.array([speed]), plan=np.array([[goal]], float), resolving=np.zeros(1, bool),
+                      side=np.zeros(1, int), aim=np.full(1, np.nan), defining=(None,), rank=np.zeros(1, int),
+                      heading=np.array([heading]))
+    view = IntentView.from_rows(rows, own_id="own", own_rank=1, time=10.0)
+    out_p, out_v, out_a = np.empty((1, 2)), np.empty((1, 2)), np.empty(1)
+    meas = _zoh_turn(start, heading, speed, goal, age, K, dt, r_max)[0][None]
+    code = treat_kernel(np.arange(1), meas, 10.0, view.shares, view.held_stamp, view.held_slot, view.stamp,
+                        view.position, view.speed, view.resolving, view.aim, view.plan, view.rank, 1, 1e6, 1e6, 0.0,
+                        0.0, 3.0, 100.0, 5.0, 50.0, 6.0, out_p, out_v, out_a, view.squeezed_table(), 1,
+                        view.heading_table(), K, dt, r_max)
+    assert code[0] == T_COOPERATIVE
+    return out_p[0], out_v[0]
+
+
+@settings(max_examples=80, deadline=None)
+@given(heading=st.floats(-math.pi, math.pi), speed=st.floats(5.0, 25.0), bearing=st.floats(-math.pi, math.pi),
+       dist=st.floats(150.0, 2000.0), steps=st.integers(0, 12), K=st.floats(0.2, 3.0),
+       r_max=st.sampled_from([0.0, 0.3, 1.0]))
+def test_a_clear_sender_is_predicted_turning_back_to_its_plan_as_the_brute_force_unicycle(heading, speed, bearing,
+                                                                                          dist, steps, K, r_max):
+    """clear_intent 'turn': the prediction of a clear sender from the heading it broadcast is the unicycle
+    steered to its waypoint at u = K W(bearing - phi) (rate-limited as the law is), integrated by brute
+    force, to the sub-step integration's error; its velocity is that of the heading it flies then."""
+    dt = 0.1
+    start = np.array([30.0, -40.0])
+    goal = start + dist * np.array([math.cos(bearing), math.sin(bearing)])
+    age = steps * dt
+    ref_p, ref_v = _zoh_turn(start, heading, speed, goal, age, K, dt, r_max)
+    p, v = _predict_clear(start, heading, speed, goal, age, K, dt, r_max)
+    np.testing.assert_allclose(p, ref_p, atol=1e-4)
+    np.testing.assert_allclose(v, ref_v, atol=1e-3 * speed)
+
+
+@given(psi0=st.floats(0.3, 3.0), K=st.floats(0.2, 3.0), steps=st.integers(1, 12))
+@settings(max_examples=40, deadline=None)
+def test_the_turn_towards_a_far_point_closes_its_heading_error_geometrically(psi0, K, steps):
+    """Closed form: towards a point so far that its bearing does not move, the law's heading error after
+    n steps is psi0 (1 - min(K dt, 1))^n (u = K psi held over each step); the predicted velocity's
+    direction says so."""
+    dt = 0.1
+    p, v = _predict_clear([0.0, 0.0], -psi0, 14.0, [1e9, 0.0], steps * dt, K, dt, 0.0)
+    expect = psi0 * (1.0 - min(K * dt, 1.0)) ** steps
+    if expect > 1e-3:
+        assert math.atan2(-v[1], v[0]) == pytest.approx(expect, abs=1e-6)
+
+
+def test_a_flown_clear_vehicle_turning_back_is_where_its_receiver_predicts_it():
+    """Two cooperative dgc-coop vehicles far from conflict, the first flying 120 deg off its goal's
+    bearing: at every step of the flight, what the second's decision makes of it (`treat_rows` on the
+    fleet stepper's own intent tables) is its true position with ``clear_intent`` 'turn', to 1e-6 m;
+    along its plan line ('plan', the rule before) it is metres off within the period."""
+    from uavdaa.guidance.coop_kernel import C_SIZE, treat_rows
+    from uavdaa.scenario.builtin import ring
+    from uavdaa.scenario.model import scenario_from_dict
+    from uavdaa.sim.fleet import FleetStepper
+
+    d = ring(2)
+    d["parameters"]["time_limit"] = 6.0
+    d["parameters"]["intent"] = {"on_change": True}
+    d["obstacles"] = []
+    d["vehicles"] = [
+        {"id": "a", "start": [0.0, 0.0], "goal": [2000.0, 0.0], "speed": 14.0, "heading_deg": 120.0,
+         "guidance": "dgc-coop", "sees": "all", "cooperative": True},
+        {"id": "b", "start": [0.0, -200.0], "goal": [-2000.0, -200.0], "speed": 14.0, "heading_deg": 180.0,
+         "guidance": "dgc-coop", "sees": "all", "cooperative": True}]
+    worst = {}
+    for mode in ("turn", "plan"):
+        sim = FleetStepper(scenario_from_dict(d), seed=0, fleet_law_overrides={"dgc-coop": {"clear_intent": mode}})
+        net = sim._net
+        prm = sim.aux[1, :C_SIZE].copy()
+        off = []
+        while not sim.done:
+            P, V, t = sim.pos.copy(), sim.vel.copy(), sim.k * 0.1
+            sim.step()
+            pos, vel = P[[0]].copy(), V[[0]].copy()
+            c, _ = treat_rows(np.array([0]), pos, vel, np.array([50.0]), P[1, 0], P[1, 1], V[1, 0], V[1, 1], t,
+                              net[0], net[9][1], net[10][1], net[2], net[3], net[4], net[5], net[7], net[20], net[21],
+                              1, prm, net[24], net[26])
+            assert c[0] == 0  # cooperative
+            off.append(math.dist(pos[0], P[0]))
+        worst[mode] = max(off)
+    assert worst["turn"] < 1e-6
+    assert worst["plan"] > 2.0

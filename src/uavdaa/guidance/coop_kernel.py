@@ -19,16 +19,19 @@ from uavdaa.guidance.intent import SQ_ANY_TURN, T_COOPERATIVE, T_GIVE_WAY, T_SQU
 
 # layout of the cooperative parameter vector prm
 (C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
- C_SQUEEZED) = range(12)
-C_SIZE = 12
+ C_SQUEEZED, C_CLEAR_K, C_DT, C_RMAX) = range(15)
+C_SIZE = 15
 # C_SQUEEZED: how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`):
 # `intent.SQ_SENSED` (1) its sensed row, `SQ_ANY_TURN` (2) its intent with the any-turn bound, `SQ_TRUST` (0)
 # as any other
+# C_CLEAR_K: the clear law's gain K with which a clear sender is predicted turning back to its plan from the
+# heading its message carries (`DGCCoop.clear_intent` 'turn'), 0 for along its plan line ('plan'); C_DT, C_RMAX
+# the law's step and turn-rate limit (0: none) for that prediction
 
 
 @numba.njit(cache=True)
 def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares, held_stamp, held_slot, stamp,
-               position, speed, resolving, aim, plan, rank, own_rank, prm, squeezed):
+               position, speed, resolving, aim, plan, rank, own_rank, prm, squeezed, heading):
     """Per perceived intruder, the cooperative treatment; the rows of the cooperative ones replaced.
 
     ``others`` (N,) are the intruders' table rows, ``pos``/``vel``/``sig`` (N, 2)/(N, 2)/(N,) what
@@ -38,7 +41,9 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     within R0 + delta_g(age) of the own track being taken back into the bands (delta_g = 2 V age with
     the default ``give_way_turn`` of pi: wherever it turned since its stamp); a give-way
     intruder its intent's position and velocity. Only the intruders measured within the
-    recognition range plus the conformance bound are treated. Returns ``(code, keep)``: (N,) the
+    recognition range plus the conformance bound are treated. ``heading`` (V, K) are the headings the
+    messages carry: a clear sender is predicted turning back to its plan from it (``prm[C_CLEAR_K]`` > 0,
+    `treat_kernel`). Returns ``(code, keep)``: (N,) the
     treatment codes of `treat_kernel` (-1: too far to be treated) and (N,) bool, the rows handed to
     the DGC decision (all but the give-way ones).
     """
@@ -71,7 +76,7 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
     c = treat_kernel(v[:m], meas[:m], time, shares, held_stamp, held_slot, stamp, position, speed, resolving,
                      aim, plan, rank, own_rank, own_x, own_y, own_vx, own_vy, prm[C_STALE], prm[C_BOUND],
                      prm[C_CAPTURE], prm[C_R0], prm[C_HORIZON], ipos, ivel, age, squeezed,
-                     int(prm[C_SQUEEZED]))
+                     int(prm[C_SQUEEZED]), heading, prm[C_CLEAR_K], prm[C_DT], prm[C_RMAX])
     # an aged intent's sigma and the give-way margin (`DGCCoop.unannounced_turn`, `give_way_turn`,
     # `intent_sigma_growth`)
     age_margin_kernel(c, ipos, ivel, age, prm[C_SIGMA], prm[C_GROWTH], prm[C_TURN], prm[C_GW_TURN], own_x, own_y,

@@ -45,12 +45,15 @@ from uavdaa.guidance._kernel import RESOLVING
 from uavdaa.guidance.coop_kernel import (
     C_BOUND,
     C_CAPTURE,
+    C_CLEAR_K,
+    C_DT,
     C_GROWTH,
     C_GW_TURN,
     C_HORIZON,
     C_HYST_FORCED,
     C_R0,
     C_RC,
+    C_RMAX,
     C_SIGMA,
     C_SIZE,
     C_SQUEEZED,
@@ -72,6 +75,7 @@ ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still se
 SQUEEZED = "squeezed"  # its intent says it is squeezed: treated as non-cooperative, never left to give way
 TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED, SQUEEZED)
 _SQUEEZED_MODES = {"trust": SQ_TRUST, "sensed": SQ_SENSED, "any-turn": SQ_ANY_TURN}
+_CLEAR_MODES = ("turn", "plan")
 _FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
 
 
@@ -147,14 +151,21 @@ class DGCCoop(DGC):
         non-cooperative intruder (its sensed state and the sensor's sigma), or 'any-turn', predicted
         along its intent with sigma ``intent_sigma`` + 2 V a / 3 (3 sigma covers any turn since the
         stamp). 'trust' reads it as any other intent (the rule before).
+    clear_intent : {'turn', 'plan'}
+        How a clear (not resolving) sender is predicted: 'turn' from the heading its message carries
+        (the heading it flew at the stamp), turning back towards its plan bearing as the clear law
+        steers, at this law's ``K``, ``dt`` and ``turn_rate_limit`` (a fleet of one law), until its
+        heading has come round, then along its plan (`uavdaa.guidance.intent.turn_to_plan_kernel`);
+        'plan' along its plan line from its stamp position (the rule before; docs/algorithm.md,
+        "A clear sender turning back to its plan").
 
     Examples
     --------
     >>> law = DGCCoop(R0=50.0)
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
     ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
-    >>> law.squeezed_intent
-    'sensed'
+    >>> law.squeezed_intent, law.clear_intent
+    ('sensed', 'turn')
     """
 
     name = "dgc-coop"
@@ -167,6 +178,7 @@ class DGCCoop(DGC):
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
     squeezed_intent: str = "sensed"
+    clear_intent: str = "turn"
 
     def validate(self):
         super().validate()
@@ -174,6 +186,8 @@ class DGCCoop(DGC):
         require_positive(p, ("conformance_bound", "stale_after", "give_way_horizon"))
         if p["squeezed_intent"] not in _SQUEEZED_MODES:
             raise ValueError(f"squeezed_intent: must be one of {sorted(_SQUEEZED_MODES)}, got {p['squeezed_intent']!r}")
+        if p["clear_intent"] not in _CLEAR_MODES:
+            raise ValueError(f"clear_intent: must be one of {list(_CLEAR_MODES)}, got {p['clear_intent']!r}")
         for key in ("intent_sigma", "intent_sigma_growth", "unannounced_turn", "give_way_turn"):
             v = p[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < float("inf"):
@@ -182,18 +196,19 @@ class DGCCoop(DGC):
     def prepare(self):
         super().prepare()
         forced = self._cfg.copy()
-        from uavdaa.guidance._kernel import CFG_HYST
+        from uavdaa.guidance._kernel import CFG_DT, CFG_HYST, CFG_K, CFG_RMAX
 
         forced[CFG_HYST] = _FORCE_HYSTERESIS
         self._cache("_forced_cfg", forced)
         p = self.params
         prm = np.zeros(C_SIZE)
         keys = [C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
-                C_SQUEEZED]
+                C_SQUEEZED, C_CLEAR_K, C_DT, C_RMAX]
         prm[keys] = (
             p["recognition_range_intruder"], p["stale_after"], p["conformance_bound"], p["capture_radius"], p["R0"],
             p["give_way_horizon"], p["intent_sigma"], p["intent_sigma_growth"], _FORCE_HYSTERESIS,
-            p["unannounced_turn"], p["give_way_turn"], float(_SQUEEZED_MODES[p["squeezed_intent"]]))
+            p["unannounced_turn"], p["give_way_turn"], float(_SQUEEZED_MODES[p["squeezed_intent"]]),
+            self._cfg[CFG_K] if p["clear_intent"] == "turn" else 0.0, self._cfg[CFG_DT], self._cfg[CFG_RMAX])
         self._cache("_coop_prm", prm)
 
     def coop_config(self):
@@ -226,7 +241,7 @@ class DGCCoop(DGC):
                                 float(own.position[1]), own.speed * math.cos(own.heading),
                                 own.speed * math.sin(own.heading), float(iv.time), iv.shares, iv.held_stamp,
                                 iv.held_slot, iv.stamp, iv.position, iv.speed, iv.resolving, iv.aim, iv.plan,
-                                iv.rank, iv.own_rank, self._coop_prm, iv.squeezed_table())
+                                iv.rank, iv.own_rank, self._coop_prm, iv.squeezed_table(), iv.heading_table())
         return {ids[q]: TREATMENTS[x] for q, x in enumerate(code) if x >= 0}, keep, pos, vel, sig, code
 
     def command(self, own, world, memory=None) -> Command:

@@ -12,6 +12,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from uavdaa.geometry.angles import wrap_scalar
+from uavdaa.kinematics import arc_step_kernel
+
 SIDE_CODES = {"left": 1, "right": -1, None: 0}
 
 
@@ -27,7 +30,9 @@ class IntentRows:
     none), ``aim`` (rad, the heading it steered to) and ``defining`` (id of the object it resolved
     against, or None), and the sender's priority ``rank`` (lower flies first). ``squeezed`` (N,)
     flags a sender whose message says it was squeezed (every heading blocked, intruder margin given
-    up, since its previous broadcast); None: no sender was.
+    up, since its previous broadcast); None: no sender was. ``heading`` (N,) rad is the heading the
+    sender flew at the stamp (read for a clear sender with `DGCCoop.clear_intent` 'turn'); None: not
+    carried (NaN).
     """
 
     shares: np.ndarray
@@ -41,6 +46,7 @@ class IntentRows:
     defining: tuple
     rank: np.ndarray
     squeezed: np.ndarray = None
+    heading: np.ndarray = None
 
 
 @dataclass(frozen=True)
@@ -57,7 +63,8 @@ class IntentView:
     zone); ``plan`` (V, M, 2) the flight plans; ``rank`` (V,) priorities. ``time`` (s) is the
     decision's; ``own_id``, ``own_rank`` and ``own_index`` (its table row) the receiver's; ``ids``
     (V,) the vehicles' ids; ``squeezed`` (V, K) whether the sender was squeezed when it sent it
-    (None: no table, none was). A held message whose buffer slot has since been overwritten is no
+    (None: no table, none was); ``heading`` (V, K) the heading (rad) it flew at the stamp (None: no
+    table, NaN). A held message whose buffer slot has since been overwritten is no
     longer held.
     """
 
@@ -80,12 +87,19 @@ class IntentView:
     own_index: int = -1
     ids: tuple = ()
     squeezed: np.ndarray = None
+    heading: np.ndarray = None
 
     def squeezed_table(self) -> np.ndarray:
         """(V, K) the ``squeezed`` flags of the message buffers (all False when the view has none)."""
         if self.squeezed is None:
             return np.zeros(self.stamp.shape, dtype=np.bool_)
         return self.squeezed
+
+    def heading_table(self) -> np.ndarray:
+        """(V, K) the headings (rad) the messages carry (all NaN when the view has none)."""
+        if self.heading is None:
+            return np.full(self.stamp.shape, np.nan)
+        return self.heading
 
     def shares_intent(self) -> np.ndarray:
         """(N,) whether each perceived intruder is cooperative."""
@@ -104,7 +118,8 @@ class IntentView:
             resolving=held & self.resolving[v, slot], side=np.where(held, self.side[v, slot], 0),
             aim=np.where(held, self.aim[v, slot], np.nan),
             defining=tuple(self.ids[d] if h and d >= 0 else None for d, h in zip(self.defining[v, slot], held)),
-            rank=self.rank[v], squeezed=held & self.squeezed_table()[v, slot])
+            rank=self.rank[v], squeezed=held & self.squeezed_table()[v, slot],
+            heading=np.where(held, self.heading_table()[v, slot], np.nan))
 
     @classmethod
     def from_rows(cls, rows: IntentRows, *, own_id: str, own_rank: int, time: float = 0.0) -> "IntentView":
@@ -139,7 +154,9 @@ class IntentView:
                    rank=np.concatenate([np.asarray(rows.rank, dtype=np.int64), np.full(pad, n + pad, dtype=np.int64)]),
                    own_index=n, ids=ids,
                    squeezed=one(np.zeros(n, dtype=bool) if rows.squeezed is None else np.asarray(rows.squeezed, bool),
-                                False))
+                                False),
+                   heading=one(np.full(n, np.nan) if rows.heading is None else np.asarray(rows.heading, float),
+                               np.nan))
 
 
 def predict_along_plan(position, speed, plan, elapsed):
@@ -230,6 +247,53 @@ def _last_waypoint(plan):
     return plan[np.arange(plan.shape[0]), idx]
 
 
+TURN_ROUND = 1e-3  # rad: a clear sender whose heading is this close to its plan bearing has come round
+
+
+@numba.njit(cache=True)
+def turn_to_plan_kernel(x, y, heading, speed, gx, gy, age, K, dt, r_max):
+    """A clear sender's turn back towards its plan, as the clear law flies it, over ``age`` s.
+
+    From (``x``, ``y``) m at ``heading`` rad and ``speed`` m/s, the vehicle steers to the waypoint
+    (``gx``, ``gy``) as DGC's clear law does (Algorithm 1, eq. 11, without overshoot): at each step
+    of ``dt`` s its heading rate is u = K W(theta_way - phi), at most |W(theta_way - phi)| / dt and
+    ``r_max`` (rad/s; 0: no limit), held over the step (`uavdaa.kinematics.arc_step_kernel`, the
+    engines' arc step). It stops at the first step at which its heading has come round (within
+    `TURN_ROUND` of the bearing, or within 1e-9 m of the waypoint), from where it flies its plan.
+    ``age`` need not be a whole number of steps (the last step is then shorter).
+
+    Returns ``(x, y, heading, t_left)``: where it is and its heading when it has come round or the
+    age is flown, and the time (s) of the age left to fly along its plan (0: still turning).
+
+    Examples
+    --------
+    >>> x, y, h, t = turn_to_plan_kernel(0.0, 0.0, math.pi / 2, 10.0, 1000.0, 0.0, 0.5, 1.0, 0.1, 0.0)
+    >>> round(h, 6) < math.pi / 2, t  # turned towards the east, not yet round after 0.5 s
+    (True, 0.0)
+    >>> turn_to_plan_kernel(0.0, 0.0, 0.0, 10.0, 1000.0, 0.0, 0.5, 1.0, 0.1, 0.0)  # on its plan bearing
+    (0.0, 0.0, 0.0, 0.5)
+    """
+    steps = age / dt
+    n = int(math.floor(steps + 1e-6))
+    rest = age - n * dt if steps - n > 1e-6 else 0.0
+    for k in range(n + 1):
+        h_step = dt if k < n else rest
+        if not (h_step > 0.0):
+            break
+        dx = gx - x
+        dy = gy - y
+        if math.hypot(dx, dy) <= 1e-9:
+            return x, y, heading, age - k * dt
+        psi = wrap_scalar(math.atan2(dy, dx) - heading)
+        if abs(psi) <= TURN_ROUND:
+            return x, y, heading, age - k * dt
+        u = math.copysign(min(K * abs(psi), abs(psi) / dt), psi)
+        if r_max > 0.0:
+            u = min(max(u, -r_max), r_max)
+        x, y, heading = arc_step_kernel(x, y, heading, speed, u, h_step)
+    return x, y, heading, 0.0
+
+
 # treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
 T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED, T_SQUEEZED = range(8)
 # how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`)
@@ -239,7 +303,7 @@ SQ_TRUST, SQ_SENSED, SQ_ANY_TURN = 0, 1, 2
 @numba.njit(cache=True)
 def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, speed, resolving, aim, plan, rank,
                  own_rank, own_x, own_y, own_vx, own_vy, stale_after, bound, capture_radius, R0, horizon, out_pos,
-                 out_vel, out_age, squeezed, squeezed_mode):
+                 out_vel, out_age, squeezed, squeezed_mode, heading, clear_K, clear_dt, clear_rmax):
     """`predict_intent` and the conformance, staleness and give-way tests of `DGCCoop.treat`, compiled.
 
     ``v`` are the table rows of the near intruders, ``meas`` (k, 2) their measured positions; writes
@@ -250,6 +314,13 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
     treated as non-cooperative: nothing is written, its sensed row stands) or ``SQ_ANY_TURN`` (once it
     conforms, its intent's prediction is written, to be read with the any-turn bound of
     `age_margin_kernel`); with ``SQ_TRUST`` it is read as any other.
+
+    A clear (not resolving) sender is predicted along its plan from its stamp position; with
+    ``clear_K`` > 0 (`DGCCoop.clear_intent` 'turn') and the heading it flew at the stamp in
+    ``heading`` (V, K; NaN: not carried), it is first predicted turning back towards its plan as the
+    clear law steers (`turn_to_plan_kernel`: u = K W(bearing - heading), at most |W| / ``clear_dt``
+    and ``clear_rmax``, over steps of ``clear_dt``) until its heading has come round, then along its
+    plan from there.
     """
     k = v.shape[0]
     code = np.empty(k, dtype=np.int64)
@@ -282,12 +353,23 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
             px += vx * age
             py += vy * age
         else:
-            left = s * age
+            t_left = age
+            h = heading[j, q]
+            turning = clear_K > 0.0 and h == h and plan.shape[1] > 0 and plan[j, 0, 0] == plan[j, 0, 0]
+            if turning:
+                px, py, h, t_left = turn_to_plan_kernel(px, py, h, s, plan[j, 0, 0], plan[j, 0, 1], age, clear_K,
+                                                        clear_dt, clear_rmax)
+            left = s * t_left
             vx = 0.0
             vy = 0.0
             done = True
             lx = px
             ly = py
+            if turning and not (t_left > 0.0):  # still turning at the decision: its heading's velocity
+                vx = s * math.cos(h)
+                vy = s * math.sin(h)
+                done = False
+                left = -1.0  # no plan leg flown (the last waypoint only is looked up below)
             for m in range(plan.shape[1]):
                 wx = plan[j, m, 0]
                 wy = plan[j, m, 1]
@@ -295,6 +377,8 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
                     break
                 lx = wx
                 ly = wy
+                if left < 0.0:
+                    continue
                 dx = wx - px
                 dy = wy - py
                 L = math.hypot(dx, dy)

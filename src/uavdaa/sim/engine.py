@@ -207,7 +207,7 @@ class Simulation:
         p = self.scenario.parameters
         n = self.n
         if self.intent is not None:
-            self.intent.tick(self.k, self.pos, self.speed, self.active)
+            self.intent.tick(self.k, self.pos, self.speed, self.active, self.heading)
         if self.observers:
             zp, zv, sig = measure(self.rng, self.pos, self.vel, (len(self.observers), n), p.sensor.sigma,
                                   p.sensor.velocity_sigma, self.extra_sigma, p.sensor.dropout)

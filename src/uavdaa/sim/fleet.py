@@ -432,7 +432,7 @@ def _decide_all(pos, heading, speed, goal, active, law, sees, cfgs, commit, prev
         if treated:  # DGCCoop.treat: the cooperative intruders on their intent, the give-way ones left out
             code, keep = treat_rows(r_idx, r_pos, r_vel, r_sig, pos[i, 0], pos[i, 1], speed[i] * math.cos(heading[i]),
                                     speed[i] * math.sin(heading[i]), t, coop, r_stamp[i], r_slot[i], m_stamp, m_pos,
-                                    m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE], net[24])
+                                    m_speed, m_resolving, m_aim, plan, rank, rank[i], a[:C_SIZE], net[24], net[26])
             w = 0
             for q in range(hi - lo):
                 if keep[q]:
@@ -578,7 +578,7 @@ def _step(k, mode, P, pos, heading, speed, vel, goal, active, law, sees, observe
     if settings.shape[0] > 0:  # the intent network's step k (IntentNetwork.tick), before sensing
         intent_tick(k, settings, pos, speed, active, net[0], net[1], net[2], net[3], net[4], net[5], net[6], net[7],
                     net[8], net[9], net[10], net[11], net[12], net[13], net[14], net[15], net[16], net[17], net[18],
-                    net[19], irng, net[24], net[25])
+                    net[19], irng, net[24], net[25], heading, net[26])
     guided = np.ones(n, dtype=np.bool_)  # no recorded tracks here
     deciding = np.zeros(n, dtype=np.bool_)
     for i in range(n):
@@ -973,8 +973,10 @@ class FleetStepper:
         # the intent network (sim.intent), its state advanced by the compiled step; None: no sharing
         self.intent = IntentNetwork(sc, seed) if has_intent(sc) else None
         self._net, self._irng = _net_arrays(self.intent, n)
-        # net[23]: the baselines' memory (MVP); net[24], net[25]: the squeezed flags (IntentNetwork.squeeze_arrays)
-        self._net = self._net + (pk.baseline_memory(),) + _squeeze_arrays(self.intent, n)
+        # net[23]: the baselines' memory (MVP); net[24], net[25]: the squeezed flags (IntentNetwork.squeeze_arrays);
+        # net[26]: the headings broadcast (IntentNetwork.heading_arrays)
+        self._net = self._net + (pk.baseline_memory(),) + _squeeze_arrays(self.intent, n) + \
+            _heading_arrays(self.intent)
         self.prev_side = np.zeros(n, dtype=np.int64)
         self.prev_key = np.full(n, -1, dtype=np.int64)
         self.arrived_at = np.full(n, np.nan)
@@ -1204,6 +1206,13 @@ def _squeeze_arrays(net, n):
     if net is not None:
         return net.squeeze_arrays()
     return np.zeros((0, 0), dtype=np.bool_), np.zeros(n, dtype=np.bool_)
+
+
+def _heading_arrays(net):
+    """The network's (m_heading,), or an empty array of its type when no vehicle shares intent."""
+    if net is not None:
+        return net.heading_arrays()
+    return (np.zeros((0, 0)),)
 
 
 def _net_arrays(net, n):

@@ -1,8 +1,8 @@
 """The simulated intent network: what cooperative vehicles broadcast and when the others get it.
 
 Every cooperative vehicle (``cooperative: true``) broadcasts its intent every ``1 / rate_hz`` s
-(rounded to whole steps, at least one) from t = 0: its position and speed, its remaining flight
-plan (its goal), and, while its law resolves a conflict, its committed side, the heading it aims
+(rounded to whole steps, at least one) from t = 0: its position, heading and speed, its remaining
+flight plan (its goal), and, while its law resolves a conflict, its committed side, the heading it aims
 at and the object it resolves against, and whether it was squeezed (every heading blocked: its
 law gave up intruder margin under the squeeze rule, or found no heading) at any decision since its
 previous broadcast. Each cooperative receiver gets each broadcast
@@ -95,6 +95,7 @@ class IntentNetwork:
         # squeezed at any decision since the last broadcast (reset by each broadcast), and per message
         self.res_squeezed = np.zeros(n, dtype=bool)
         self.m_squeezed = np.zeros((n, K), dtype=bool)
+        self.m_heading = np.full((n, K), np.nan)  # the heading flown at the stamp (rad)
 
     @property
     def broadcasts(self) -> int:
@@ -116,6 +117,10 @@ class IntentNetwork:
         """(m_squeezed, res_squeezed): the squeezed flags `intent_tick` broadcasts, after the generator."""
         return self.m_squeezed, self.res_squeezed
 
+    def heading_arrays(self):
+        """(m_heading,): the message buffers of the headings flown, `intent_tick`'s last argument."""
+        return (self.m_heading,)
+
     def settings(self):
         """(dt, period, delay, loss, on_change) as `intent_tick` reads them."""
         return np.array([self.dt, self.period, self.delay, self.loss, 1.0 if self.on_change else 0.0])
@@ -130,11 +135,15 @@ class IntentNetwork:
         if getattr(record, "squeezed", False):
             self.res_squeezed[i] = True
 
-    def tick(self, k: int, pos, speed, active) -> None:
-        """Step ``k``: broadcast (on the period) and deliver what is due (`intent_tick`)."""
+    def tick(self, k: int, pos, speed, active, heading=None) -> None:
+        """Step ``k``: broadcast (on the period) and deliver what is due (`intent_tick`); ``heading``
+        (rad) the vehicles' headings (None: not carried, NaN in the messages)."""
+        if heading is None:
+            heading = np.full(self.n, np.nan)
         intent_tick(k, self.settings(), np.ascontiguousarray(pos, dtype=float),
                     np.ascontiguousarray(speed, dtype=float), np.asarray(active, dtype=np.bool_), *self.arrays(),
-                    self.rng, *self.squeeze_arrays())
+                    self.rng, *self.squeeze_arrays(), np.ascontiguousarray(heading, dtype=float),
+                    *self.heading_arrays())
 
     def view(self, i: int, others, t: float) -> IntentView:
         """What receiver ``i`` holds of the vehicles ``others`` (indices) at time ``t`` (tables, not copies)."""
@@ -142,7 +151,7 @@ class IntentNetwork:
                           shares=self.coop, held_stamp=self.r_stamp[i], held_slot=self.r_slot[i], stamp=self.m_stamp,
                           position=self.m_pos, speed=self.m_speed, resolving=self.m_resolving, side=self.m_side,
                           aim=self.m_aim, defining=self.m_defining, plan=self.plan, rank=self.rank, own_index=int(i),
-                          ids=self.ids, squeezed=self.m_squeezed)
+                          ids=self.ids, squeezed=self.m_squeezed, heading=self.m_heading)
 
 
 @numba.njit(cache=True)
@@ -183,10 +192,11 @@ def _changed(s, count, m_resolving, m_side, m_defining, m_squeezed, res_resolvin
 @numba.njit(cache=True)
 def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_speed, m_resolving, m_side, m_aim,
                 m_defining, r_stamp, r_slot, p_due, p_stamp, p_slot, p_got, tally, res_resolving, res_side, res_aim,
-                res_defining, rng, m_squeezed, res_squeezed):
+                res_defining, rng, m_squeezed, res_squeezed, heading, m_heading):
     """Step ``k`` of the network: every active cooperative vehicle broadcasts (on the period), then
     what is due is delivered. A broadcast carries ``res_squeezed`` (squeezed since the previous
-    broadcast) into ``m_squeezed`` and resets it. With on_change (``settings[4]``) a sender whose
+    broadcast) into ``m_squeezed`` and resets it, and the sender's ``heading`` (rad, its state) into
+    ``m_heading``. With on_change (``settings[4]``) a sender whose
     resolution differs from its latest message's (`_changed`) broadcasts at any step. The loss draws
     are ``rng.random()`` per (receiver, sender) in that order, every receiver included (as
     ``rng.random((vehicles, senders))``)."""
@@ -222,6 +232,7 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
                     m_stamp[s, q] = t
                     m_pos[s, q, 0] = pos[s, 0]
                     m_pos[s, q, 1] = pos[s, 1]
+                    m_heading[s, q] = heading[s]
                     m_speed[s, q] = speed[s]
                     m_resolving[s, q] = resolving
                     m_side[s, q] = res_side[s] if resolving else 0
