@@ -105,8 +105,9 @@ def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announc
     12 s among the zones of utm:5: with the rule before (the squeeze flag ignored, 'trust', periodic
     broadcasts) uav176, squeezed (intruder margin given up), passes uav329 inside 0.98 R0; with its
     receivers treating it as non-cooperative ('sensed'), periodic or by default also broadcasting on
-    each change, the fleet keeps 0.98 R0. Separation is judged on the flown positions; both engines fly
-    each bit for bit (dense sensing)."""
+    each change, the fleet keeps 0.98 R0. Clear senders are predicted along their plan line
+    (``clear_intent`` 'plan'), as when the cluster was traced. Separation is judged on the flown
+    positions; both engines fly each bit for bit (dense sensing)."""
     from uavdaa.sim.fleet import simulate_fleet
 
     d = utm(5)
@@ -117,7 +118,7 @@ def test_a_squeezed_cluster_of_utm5_keeps_separation_when_the_squeeze_is_announc
     for mode, on_change in (("trust", False), ("sensed", False), ("sensed", True)):
         d["parameters"]["intent"] = {"on_change": on_change}
         sc = scenario_from_dict(d)
-        flo = {"dgc-coop": {"squeezed_intent": mode}}
+        flo = {"dgc-coop": {"squeezed_intent": mode, "clear_intent": "plan"}}
         e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
         f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
         np.testing.assert_array_equal(f.positions, e.positions)
