@@ -9,7 +9,9 @@ of it. Per intruder, per decision:
   its measured track lies within ``conformance_bound`` m of where its intent puts it now; else it
   is the paper's non-cooperative intruder (sensed position and velocity, sensor sigma), at once;
 * **prediction**: a cooperative intruder's position and velocity are those of its intent
-  (`predict_intent`: along its plan, or along its aimed heading while it resolves), with the
+  (`predict_intent`: along its plan, or along its aimed heading while it resolves; a clear sender
+  not yet on its plan bearing first turning back to it from the heading it broadcast, as the clear
+  law steers, ``clear_intent='turn'``, `uavdaa.guidance.intent.turn_to_plan_kernel`), with the
   uncertainty sigma(a) = ``intent_sigma`` + delta(a) / 3 in eqs. (3) and (6) in place of the
   sensor's, where delta(a) = V a min(``unannounced_turn``, 2) bounds how far a sender at speed V may
   be off a message a s old (`uavdaa.guidance.intent.age_margin_kernel`);

@@ -220,7 +220,8 @@ def predict_intent(view: IntentRows, capture_radius: float = 0.0):
 
     A sender that was resolving is predicted straight along its aimed heading at its speed; one
     that was not, along its remaining plan (`predict_along_plan`) from its position at the stamp,
-    over the message's age. Rows without a message are NaN.
+    over the message's age (the rule ``DGCCoop.clear_intent='plan'``; the turn back to the plan of
+    'turn' is `turn_to_plan_kernel`, inside `treat_kernel`). Rows without a message are NaN.
 
     Returns ``(pos, vel, arrived)``: (N, 2) m, (N, 2) m/s and (N,) bool (its plan flown to within
     ``capture_radius`` of the last waypoint: by its intent it has left the airspace).
