@@ -468,7 +468,7 @@ def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_def
     # broadcasting each change of resolution at once (on_change, the default) keeps it even with the
     # intent taken as exact: uav22's turn is announced the step after it is decided
     assert _fly_cluster(0.0, on_change=True)[2] >= 0.98 * R0
-    # a clear sender predicted in its turn back to its plan (clear_intent 'turn', the default) keeps it too,
+    # a clear sender predicted in its turn back to its plan (the option clear_intent 'turn') keeps it too,
     # periodic and with the intent taken as exact
     assert _fly_cluster(0.0, clear_intent="turn")[2] >= 0.98 * R0
 

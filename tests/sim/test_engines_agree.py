@@ -109,15 +109,16 @@ def test_engines_give_the_same_metrics(d, seed):
 
 
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(d=coop_scenarios(), seed=st.integers(0, 2**31 - 1))
-def test_cooperative_fleets_with_departures_fly_alike(d, seed):
+@given(d=coop_scenarios(), seed=st.integers(0, 2**31 - 1), clear=st.sampled_from(["plan", "turn"]))
+def test_cooperative_fleets_with_departures_fly_alike(d, seed, clear):
     try:
         sc = scenario_from_dict(d)
     except ValueError:
         assume(False)
-    assert fleet_unsupported(sc) is None
-    e = simulate(sc, seed=seed, engine="step")
-    f = simulate_fleet(sc, seed=seed, sensing="dense", record=True)
+    flo = {"dgc-coop": {"clear_intent": clear}}  # a clear sender along its plan line or turning back to it
+    assert fleet_unsupported(sc, fleet_law_overrides=flo) is None
+    e = simulate(sc, seed=seed, engine="step", fleet_law_overrides=flo)
+    f = simulate_fleet(sc, seed=seed, sensing="dense", record=True, fleet_law_overrides=flo)
     for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
         np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
     _same(e.metrics(), f.metrics())

@@ -11,7 +11,7 @@ of it. Per intruder, per decision:
 * **prediction**: a cooperative intruder's position and velocity are those of its intent
   (`predict_intent`: along its plan, or along its aimed heading while it resolves; a clear sender
   not yet on its plan bearing first turning back to it from the heading it broadcast, as the clear
-  law steers, ``clear_intent='turn'``, `uavdaa.guidance.intent.turn_to_plan_kernel`), with the
+  law steers, with the option ``clear_intent='turn'``, `uavdaa.guidance.intent.turn_to_plan_kernel`), with the
   uncertainty sigma(a) = ``intent_sigma`` + delta(a) / 3 in eqs. (3) and (6) in place of the
   sensor's, where delta(a) = V a min(``unannounced_turn``, 2) bounds how far a sender at speed V may
   be off a message a s old (`uavdaa.guidance.intent.age_margin_kernel`);
@@ -158,8 +158,9 @@ class DGCCoop(DGC):
         (the heading it flew at the stamp), turning back towards its plan bearing as the clear law
         steers, at this law's ``K``, ``dt`` and ``turn_rate_limit`` (a fleet of one law), until its
         heading has come round, then along its plan (`uavdaa.guidance.intent.turn_to_plan_kernel`);
-        'plan' along its plan line from its stamp position (the rule before; docs/algorithm.md,
-        "A clear sender turning back to its plan").
+        'plan' (the default) along its plan line from its stamp position. 'turn' predicts the
+        sender where it is, but flown on utm:20, utm:5, ring:200 and ring:500 it did not do better
+        (docs/algorithm.md, "A clear sender turning back to its plan").
 
     Examples
     --------
@@ -167,7 +168,7 @@ class DGCCoop(DGC):
     >>> law.name, law.intent_sigma, law.give_way_horizon, law.unannounced_turn, round(law.give_way_turn, 6)
     ('dgc-coop', 3.0, 6.0, 0.0, 3.141593)
     >>> law.squeezed_intent, law.clear_intent
-    ('sensed', 'turn')
+    ('sensed', 'plan')
     """
 
     name = "dgc-coop"
@@ -180,7 +181,7 @@ class DGCCoop(DGC):
     stale_after: float = 0.95
     give_way_horizon: float = 6.0
     squeezed_intent: str = "sensed"
-    clear_intent: str = "turn"
+    clear_intent: str = "plan"
 
     def validate(self):
         super().validate()
