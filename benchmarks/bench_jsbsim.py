@@ -26,7 +26,9 @@ heading capture that anticipates the roll-out too (DGC's ``roll_out``); '+lag' a
 'lowpass-predict'), '+turnrc' DGC's ``turn_recognition`` (the recognition range derived from the turn
 with its roll-in), 'unicycle-limited+kin+lag+turnrc' both on the limited unicycle (no roll-in);
 '+bank' gives the law the coordinated turn rate of the aircraft's bank as its own turn rate (the
-dynamics' ``turn_rate`` 'bank') instead of its yaw rate, which turbulence shakes. ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+dynamics' ``turn_rate`` 'bank') instead of its yaw rate, which turbulence shakes; '+joint' DGC's
+``joint_recognition`` (several intruders recognised together at the last decision from which a turn
+clears them all; 'unicycle-limited+kin+lag+turnrc+joint' and '<aircraft>+kin+rollid+rollout+lag+turnrc+joint+bank'). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -126,8 +128,10 @@ def configs():
             yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}", {"model": "jsbsim", "aircraft": aircraft,
                                                                         "law_knows_limit": True}
         yield aircraft, V, "unicycle-limited+kin+lag+turnrc", None
-        # the own turn rate from the bank (the dynamics' turn_rate 'bank') instead of the yaw rate
-        for extra in ("", "+lag+turnrc"):
+        yield aircraft, V, "unicycle-limited+kin+lag+turnrc+joint", None
+        # the own turn rate from the bank (the dynamics' turn_rate 'bank') instead of the yaw rate; and
+        # the joint recognition of several intruders (DGC's joint_recognition)
+        for extra in ("", "+lag+turnrc", "+lag+turnrc+joint"):
             yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}+bank", {
                 "model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True, "turn_rate": "bank"}
 
@@ -175,6 +179,8 @@ def overrides(model, V, aircraft=None, lag=0.0):
         o["perception_lag"] = lag
     if "+turnrc" in model:
         o["turn_recognition"] = True
+    if "+joint" in model:
+        o["joint_recognition"] = True
     if "+lead" in model:
         o["lead_time"] = LEAD
     if "+kin" in model:

@@ -3,6 +3,7 @@
 Usage:
   python benchmarks/jsbsim_diagnose.py probe AIRCRAFT MODEL AIR SEED[,SEED...] [--perfect]
   python benchmarks/jsbsim_diagnose.py timeline AIRCRAFT MODEL AIR SEED [--perfect]
+  python benchmarks/jsbsim_diagnose.py trace AIRCRAFT MODEL AIR SEED [--perfect] [--every S]
   python benchmarks/jsbsim_diagnose.py roll-rate DEG AIRCRAFT AIR SEED[,SEED...] [--perfect]
   python benchmarks/jsbsim_diagnose.py turn-rate-noise AIRCRAFT [--u RATE]
 
@@ -18,6 +19,12 @@ c172x+kin+rollid), AIR 'calm' or 'wind'; ``--perfect`` gives the sensor sigma 0 
   first step where the true range is within the recognition range. 0: no heading clears.
 - timeline: every second, the true ranges, the law's status, psi_d, R_d, the band radii, the
   command u and the measured course rate.
+- trace: the decisions around the encounter, every ``--every`` s (0.5 by default) from 5 s before the
+  first recognition to 3 s after the closest approach: the true range to each intruder and whether
+  the law recognises it, the squeeze rule's margin given up (`DGCRecord.given_up`), the status,
+  psi_d, the command and the measured course rate, and the share of headings whose ramped kinematic
+  path (the identified roll-in from the measured course rate) keeps R0 from each intruder alone and
+  from all of them at once (true positions and velocities); then the first time of each event.
 - turn-rate-noise: in the benchmark's wind, commanding u (--u, rad/s; 0: straight), the standard
   deviation and mean of the yaw rate, the course rate and the bank's coordinated turn rate
   (the dynamics' ``turn_rate`` 'yaw' and 'bank') over 30 s.
@@ -120,6 +127,77 @@ def timeline(seed, aircraft, model, air, perfect):
               f"course rate={rate:+.3f} {law}")
 
 
+def _shares(P, vel, i, R0, V, r_max, a, r0):
+    """Shares of headings whose ramped path (from the turn rate r0) keeps R0 from each intruder alone and from all."""
+    o, vo = P[i, 0], vel[i, 0]
+    phi = math.atan2(vo[1], vo[0])
+    th = np.linspace(-math.pi, math.pi, 1441)[:-1]
+    blocked_all = np.zeros(th.shape, dtype=bool)
+    alone = []
+    for j in range(1, P.shape[1]):
+        r, v = P[i, j] - o, vel[i, j]
+        if not np.all(np.isfinite(r)):
+            alone.append(float("nan"))
+            continue
+        s, ln = np.empty(4), np.empty(4)
+        k = kinematic_band(False, r[0], r[1], v[0], v[1], R0, 0.0, 0.0, np.empty(0), np.empty(0), V, phi, r_max,
+                           s, ln, a, r0)
+        b = np.array([any(arc_contains((s[q], s[q] + ln[q]), t) for q in range(k)) for t in th])
+        alone.append(1.0 - b.mean())
+        blocked_all |= b
+    return alone, 1.0 - blocked_all.mean()
+
+
+def trace(seed, aircraft, model, air, perfect, every=0.5):
+    V = B.AIRCRAFT[aircraft]
+    d = scenario(seed, aircraft, model, air, perfect)
+    res = simulate(d, seed=0, law_overrides=B.overrides(model, V, aircraft, B.filter_lag(d)))
+    R0 = d["parameters"]["R0"]
+    r_max = B.G * math.tan(math.radians(30.0)) / V
+    a = B.identified_roll_in(aircraft, V)
+    P = res.positions
+    vel = np.gradient(P, res.dt, axis=0)
+    course = np.unwrap(res.headings[:, 0])
+    rate = np.gradient(course, res.dt)
+    dist = res.distance_vehicles[:, 1:]
+    near = np.nanmin(np.where(np.isnan(dist), np.inf, dist), axis=1)
+    recs = {int(round(r.time / res.dt)): r for r in res.records}
+    n = dist.shape[1]
+    ids = [v["id"] for v in d["vehicles"][1:]]
+
+    def rec(r, j):  # whether the law recognised vehicle j + 1 (the records list the perceived intruders only)
+        return ids[j] in r.intruder_ids and bool(r.recognised[list(r.intruder_ids).index(ids[j])])
+
+    speeds = [float(np.linalg.norm(vel[1, j])) for j in range(1, P.shape[1])]
+    print(f"{aircraft} {model} {air} {seed}: R0 {R0:g} m, min separation {res.metrics()['min_separation_m'] / R0:.3f} R0; "
+          f"intruder speeds {np.round(speeds, 1)} m/s")
+    first = {}
+    for i in sorted(recs):
+        r = recs[i]
+        for j in range(n):
+            if rec(r, j) and f"recognised {j + 1}" not in first:
+                first[f"recognised {j + 1}"] = (i, float(dist[i, j]))
+        if r.squeezed and "squeezed" not in first:
+            first["squeezed"] = (i, float(near[i]))
+    i_min = int(np.argmin(near))
+    i0 = min(v[0] for v in first.values()) - int(round(5.0 / res.dt)) if first else max(0, i_min - 100)
+    step = max(1, int(round(every / res.dt)))
+    for i in range(max(0, i0), min(len(res.times) - 1, i_min + int(round(3.0 / res.dt))) + 1, step):
+        r = recs.get(i)
+        alone, both = _shares(P, vel, i, R0, V, r_max, a, float(rate[i]))
+        if both == 0.0 and "no clearing turn from all" not in first:
+            first["no clearing turn from all"] = (i, float(near[i]))
+        law = "" if r is None else (f"rec={''.join('1' if rec(r, j) else '0' for j in range(n))} "
+                                    f"give={r.given_up:.2f} {r.status:9s} {r.side or '-':5s} by {r.defining_object or '-':8s} "
+                                    f"psi_d={r.psi_d:+.2f} "
+                                    f"Rp={np.round(r.protected_radius, 0)}")
+        print(f"t={res.times[i]:5.1f} range={np.round(dist[i], 0)} u={res.commands[i, 0]:+.3f} "
+              f"rate={rate[i]:+.3f} clear alone={np.round(alone, 2)} all={both:.2f} {law}")
+    for k, (i, rng) in sorted(first.items(), key=lambda kv: kv[1][0]):
+        print(f"first {k}: t={res.times[i]:.1f} s (nearest intruder at {rng:.0f} m)")
+    print(f"closest: t={res.times[i_min]:.1f} s, {near[i_min]:.0f} m ({near[i_min] / R0:.3f} R0)")
+
+
 def roll_rate(deg, seed, aircraft, air, perfect):
     V = B.AIRCRAFT[aircraft]
     dyn = Dynamics(aircraft=aircraft, roll_rate_limit_deg=deg)
@@ -165,7 +243,7 @@ def main(argv=None):
     p = sub.add_parser("turn-rate-noise")
     p.add_argument("aircraft", choices=sorted(B.AIRCRAFT))
     p.add_argument("--u", type=float, default=0.0)
-    for name in ("probe", "timeline", "roll-rate"):
+    for name in ("probe", "timeline", "trace", "roll-rate"):
         p = sub.add_parser(name)
         if name == "roll-rate":
             p.add_argument("deg", type=float)
@@ -175,6 +253,8 @@ def main(argv=None):
         p.add_argument("air", choices=sorted(B.WINDS))
         p.add_argument("seeds")
         p.add_argument("--perfect", action="store_true")
+        if name == "trace":
+            p.add_argument("--every", type=float, default=0.5)
     a = ap.parse_args(argv)
     if a.what == "turn-rate-noise":
         print(json.dumps(turn_rate_noise(a.aircraft, a.u)))
@@ -185,6 +265,8 @@ def main(argv=None):
             print(json.dumps(probe(s, a.aircraft, a.model, a.air, a.perfect)), flush=True)
         elif a.what == "timeline":
             timeline(s, a.aircraft, a.model, a.air, a.perfect)
+        elif a.what == "trace":
+            trace(s, a.aircraft, a.model, a.air, a.perfect, a.every)
         else:
             print(json.dumps(roll_rate(a.deg, s, a.aircraft, a.air, a.perfect)), flush=True)
     return 0

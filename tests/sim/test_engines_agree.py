@@ -199,6 +199,9 @@ def test_simulate_takes_a_scenario_not_a_name():
                                   {"perception_lag": 2.0},
                                   {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True,
                                    "perception_lag": 1.0, "turn_recognition": True, "recognition_range_intruder": 150.0},
+                                  {"kinematic_bands": True, "turn_accel_limit": 0.06, "roll_out": True,
+                                   "turn_recognition": True, "joint_recognition": True,
+                                   "recognition_range_intruder": 150.0},
                                   {"turn_recognition": True, "recognition_range_intruder": 120.0}])
 def test_kinematic_bands_and_lead_fly_alike(over):
     """DGC's kinematic bands and lead live in the compiled kernel: both engines fly them step for step."""

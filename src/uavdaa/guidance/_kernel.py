@@ -800,6 +800,84 @@ def turn_recognition_range(V, Vi, Rb, r_max, a=0.0):
 
 
 @numba.njit(cache=True)
+def _covers_circle(b_s, b_l, n):
+    """Whether the ``n`` arcs (start, length) cover every heading."""
+    if n == 0:
+        return False
+    o = np.zeros(n, dtype=np.int64)
+    _, m_l, _, _ = union_kernel(b_s[:n], b_l[:n], o, o, n)
+    for c in range(m_l.shape[0]):
+        if m_l[c] >= TWO_PI:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _append_kin_band(rx, ry, vix, viy, vx, vy, step, R0, V, phi, r_max, a, r0, b_s, b_l, nb):
+    """The R0 kinematic band of an intruder after ``step`` s of the own ship at (vx, vy), appended to b_s/b_l
+    from nb: (number of arcs, new nb); (-1, nb) when it is then within R0 (no band is planned from inside)."""
+    qx = rx + (vix - vx) * step
+    qy = ry + (viy - vy) * step
+    if not (math.hypot(qx, qy) > R0):
+        return -1, nb
+    tmp_s = np.empty(KIN_MAX_ARCS)
+    tmp_l = np.empty(KIN_MAX_ARCS)
+    no_xy = np.empty(0)
+    k = kinematic_band(False, qx, qy, vix, viy, R0, 0.0, 0.0, no_xy, no_xy, V, phi, r_max, tmp_s, tmp_l, a, r0)
+    for q in range(k):
+        b_s[nb + q] = tmp_s[q]
+        b_l[nb + q] = tmp_l[q]
+    return k, nb + k
+
+
+@numba.njit(cache=True)
+def joint_recognition(rx, ry, vix, viy, rec, V, phi, R0, r_max, a, r0, step):
+    """Intruders to recognise together because one more step would leave no turn that clears them all.
+
+    ``rx``, ``ry``, ``vix``, ``viy`` (N) are the intruders' positions relative to the own ship and their
+    velocities, ``rec`` (N) whether each is recognised already. The candidates are the intruders not
+    recognised whose range is closing. After ``step`` s more of the own ship flying straight at ``V``
+    along ``phi`` and every intruder at its velocity, the kinematic band (`kinematic_band`: the turn at
+    ``r_max``, ramped at ``a`` from the own turn rate ``r0``, then the straight) of radius ``R0`` is
+    taken for each recognised intruder and each candidate. When the recognised ones' bands leave a
+    heading free and the candidates' bands close the last of them, the decision now is the last one from
+    which some turn keeps R0 from all of them: every candidate whose band blocks a heading is returned
+    (a bool array of N), to be recognised now. Otherwise none (with one intruder this never fires before
+    `turn_recognition_range`, whose head-on case is the same condition one step earlier; an intruder
+    recognised already within R0 also returns none: no turn is planned from inside)."""
+    N = rx.shape[0]
+    out = np.zeros(N, dtype=np.bool_)
+    vx = V * math.cos(phi)
+    vy = V * math.sin(phi)
+    n_cand = 0
+    n_all = 0
+    for i in range(N):
+        if rec[i] or rx[i] * (vix[i] - vx) + ry[i] * (viy[i] - vy) < 0.0:
+            n_all += 1
+            if not rec[i]:
+                n_cand += 1
+    if n_cand == 0 or n_all < 2:
+        return out
+    b_s = np.empty(KIN_MAX_ARCS * n_all)
+    b_l = np.empty(KIN_MAX_ARCS * n_all)
+    nb = 0
+    for i in range(N):  # the recognised first: their bands alone must leave a heading
+        if rec[i]:
+            k, nb = _append_kin_band(rx[i], ry[i], vix[i], viy[i], vx, vy, step, R0, V, phi, r_max, a, r0, b_s, b_l, nb)
+            if k < 0:
+                return out
+    if _covers_circle(b_s, b_l, nb):
+        return out
+    for i in range(N):
+        if not rec[i] and rx[i] * (vix[i] - vx) + ry[i] * (viy[i] - vy) < 0.0:
+            k, nb = _append_kin_band(rx[i], ry[i], vix[i], viy[i], vx, vy, step, R0, V, phi, r_max, a, r0, b_s, b_l, nb)
+            out[i] = k != 0  # k < 0: within R0 after the step, nothing clears it
+    if not _covers_circle(b_s, b_l, nb):
+        out[:] = False
+    return out
+
+
+@numba.njit(cache=True)
 def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, capture_radius, give,
                     b_s, b_l, b_o, o_Rb, o_clear, o_inside, o_ahead, tmp_s, tmp_l, o_ta, o_tb, r_kin=0.0, a_kin=0.0,
                     r0_kin=0.0):
@@ -873,7 +951,7 @@ def _intruder_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o
 @numba.njit(cache=True)
 def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                   int_pos, int_vel, int_s, int_cov, exact, int_rc, R0, capture_radius, int_vert, own_vert,
-                  rec_time=0.0, r_kin=0.0, a_kin=0.0, r0_kin=0.0, rec_turn=0.0, rec_turn_a=0.0):
+                  rec_time=0.0, r_kin=0.0, a_kin=0.0, r0_kin=0.0, rec_turn=0.0, rec_turn_a=0.0, rec_joint=0.0):
     """Bands of all recognised objects (Algorithm 1, lines 1-14).
 
     Returns arrays over bands (start, length, owner; the intruders' bands first) and over objects
@@ -890,7 +968,10 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     ``r0_kin`` (rad/s); 0 the instantaneous bands of the paper. ``rec_turn`` > 0 (rad/s): recognition
     from the turn, an intruder beyond ``int_rc`` whose range is closing is also recognised within
     `turn_recognition_range` of the own speed, its perceived speed, R0, the turn-rate limit
-    ``rec_turn`` and the roll-in ``rec_turn_a`` (rad/s^2; 0 none).
+    ``rec_turn`` and the roll-in ``rec_turn_a`` (rad/s^2; 0 none). ``rec_joint`` > 0 (s, the decision
+    step; with ``rec_turn``): joint recognition, the closing intruders whose R0 kinematic bands, with
+    those of the intruders recognised, would close every heading after ``rec_joint`` s more are
+    recognised too (`joint_recognition`, the roll-in ``rec_turn_a`` from ``r0_kin``).
     """
     N = int_pos.shape[0]
     J = poly_off.shape[0] - 1
@@ -926,7 +1007,7 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
     R_way = math.hypot(wx - px, wy - py)
     use_cov = exact and int_cov.shape[0] == N
     work = np.empty(PC_WORK_SIZE if use_cov else 0)
-    for i in range(N):
+    for i in range(N):  # recognition
         rx = int_pos[i, 0] - px
         ry = int_pos[i, 1] - py
         R = math.hypot(rx, ry)
@@ -942,6 +1023,19 @@ def collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc,
                     V, math.hypot(int_vel[i, 0], int_vel[i, 1]), R0, rec_turn, rec_turn_a)):
                 continue
         o_rec[i] = True
+    if rec_turn > 0.0 and rec_joint > 0.0 and N > 1:
+        joint = joint_recognition(int_pos[:, 0] - px, int_pos[:, 1] - py, int_vel[:, 0].copy(),
+                                  int_vel[:, 1].copy(), o_rec[:N].copy(), V, phi, R0, rec_turn, rec_turn_a, r0_kin,
+                                  rec_joint)
+        for i in range(N):
+            if joint[i]:
+                o_rec[i] = True
+    for i in range(N):
+        if not o_rec[i]:
+            continue
+        rx = int_pos[i, 0] - px
+        ry = int_pos[i, 1] - py
+        R = math.hypot(rx, ry)
         s = int_s[i]
         if not (s >= 0.0 and s < np.inf):
             s = 0.0  # an unknown uncertainty: the position estimate alone, Rp = R0
@@ -1077,8 +1171,12 @@ def unpack(packed):
 
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
- CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT, CFG_PLAG, CFG_TURN_RC) = range(19)
-CFG_SIZE = 19
+ CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT, CFG_PLAG, CFG_TURN_RC,
+ CFG_JOINT_RC) = range(20)
+CFG_SIZE = 20
+# CFG_JOINT_RC: 1 joint recognition (with CFG_TURN_RC): the closing intruders that, with the recognised
+# ones, would leave no clearing turn after one more decision (CFG_DT) are recognised too
+# (`joint_recognition`); 0 each intruder by its own range.
 # CFG_PLAG: DGC's perception_lag (s): every perceived intruder is first moved along its perceived
 # velocity by this time, p_i + v_i CFG_PLAG (the low-pass filter's lag undone); 0 as perceived.
 # CFG_TURN_RC: 1 recognition from the turn (`turn_recognition_range` with CFG_RMAX and, with
@@ -1231,7 +1329,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
      o_tb) = collect_bands(px, py, phi, V, wx, wy, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s,
                            int_cov, cfg[CFG_PROB] > 0.5, cfg[CFG_RC], R0, cfg[CFG_CAPTURE], int_vert, own_vert,
                            cfg[CFG_LOOKAHEAD], r_kin, a_kin, r0_kin, r_max if cfg[CFG_TURN_RC] > 0.5 else 0.0,
-                           a_kin)
+                           a_kin, dt if cfg[CFG_JOINT_RC] > 0.5 else 0.0)
     info = np.full(8, np.nan)
     theta_way = math.atan2(wy - py, wx - px)
     info[0] = theta_way

@@ -14,6 +14,7 @@ from uavdaa.guidance._kernel import (
     CFG_ROLLOUT,
     CFG_CAPTURE,
     CFG_DT,
+    CFG_JOINT_RC,
     CFG_HYST,
     CFG_K,
     CFG_KINEMATIC,
@@ -311,6 +312,16 @@ class DGC(LawBase):
         (`uavdaa.guidance._kernel.turn_recognition_range`), when that is beyond
         ``recognition_range_intruder``. False (the default) is the range alone. The fleet stepper
         flies it with dense sensing (sparse sensing refuses it by name).
+    joint_recognition : bool
+        With ``turn_recognition``, recognition of several intruders together: the closing intruders
+        not yet recognised are recognised at the last decision from which some turn (at r_max, with
+        the roll-in ``turn_accel_limit`` from the own turn rate) still keeps R0 from all of them and the
+        recognised ones: when, after one more decision step (``dt``) flown straight, the union of their
+        kinematic bands of radius R0 would cover every heading while the recognised ones' alone would
+        not (`uavdaa.guidance._kernel.joint_recognition`). Each intruder's own derived range is the
+        single head-on case; two intruders can close every heading from farther. No parameter. False
+        (the default) is each intruder by its own range. In the compiled kernel, so the fleet stepper
+        flies it too (dense sensing).
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -357,6 +368,7 @@ class DGC(LawBase):
     roll_out: bool = False
     perception_lag: float = 0.0
     turn_recognition: bool = False
+    joint_recognition: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -389,6 +401,10 @@ class DGC(LawBase):
             raise ValueError(f"turn_recognition: must be true or false, got {p['turn_recognition']!r}")
         if p["turn_recognition"] and p["turn_rate_limit"] is None:
             raise ValueError("turn_recognition: the recognition range is derived from the turn; set turn_rate_limit")
+        if not isinstance(p["joint_recognition"], bool):
+            raise ValueError(f"joint_recognition: must be true or false, got {p['joint_recognition']!r}")
+        if p["joint_recognition"] and not p["turn_recognition"]:
+            raise ValueError("joint_recognition: recognition from the turn of several intruders; set turn_recognition too")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -415,6 +431,7 @@ class DGC(LawBase):
         cfg[CFG_ROLLOUT] = 1.0 if p["roll_out"] else 0.0
         cfg[CFG_PLAG] = float(p["perception_lag"])
         cfg[CFG_TURN_RC] = 1.0 if p["turn_recognition"] else 0.0
+        cfg[CFG_JOINT_RC] = 1.0 if p["joint_recognition"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
