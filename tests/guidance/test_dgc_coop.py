@@ -479,3 +479,34 @@ def test_the_traced_cluster_loses_separation_on_exact_intent_and_keeps_it_by_def
     P = e.positions
     assert min(float(np.nanmin(np.hypot(*(P[:, a] - P[:, b]).T))) for a in range(4) for b in range(a + 1, 4)) >= \
         0.98 * R0
+
+
+def test_a_squeezed_sender_is_placed_where_it_broadcast_with_the_disc_bound():
+    """``squeezed_intent='stamp'``: a fresh squeezed sender is put at its position at the stamp of its
+    message, with the velocity it is sensed to fly and sigma = intent_sigma + V a / 3 (3 sigma covers the
+    V a it can have flown since: closed form), never left out; measured farther than the conformance
+    bound plus V a from that position it is non-conforming (the sensed row, the sensor's sigma)."""
+    aim = math.pi + 0.6
+    kw = dict(own_rank=1, rank=2, pos=[[200.0, 0.0]], goal=[[-1000.0, 0.0]], resolving=True, side=-1, aim=aim,
+              defining="own")
+    law = DGCCoop(squeezed_intent="stamp")
+    own, world = _head_on(_view(1, squeezed=True, age=0.6, **kw), measured=(195.0, 4.0))
+    treatment, keep, pos, vel, sig = law.treat(own, world)
+    assert treatment == {"other": SQUEEZED} and keep[0]
+    np.testing.assert_array_equal(pos[0], [200.0, 0.0])
+    np.testing.assert_array_equal(vel[0], [-14.0, 0.0])
+    assert math.isclose(sig[0], 3.0 + 14.0 * 0.6 / 3.0)
+    assert law.command(own, world).record.treatment == {"other": SQUEEZED}
+    for dx, want in ((law.conformance_bound + 14.0 * 0.6 - 0.5, SQUEEZED),
+                     (law.conformance_bound + 14.0 * 0.6 + 0.5, "nonconforming")):
+        own, world = _head_on(_view(1, squeezed=True, age=0.6, **kw), measured=(200.0 + dx, 0.0))
+        treatment, keep, pos, vel, sig = law.treat(own, world)
+        assert treatment == {"other": want}
+        if want != SQUEEZED:
+            np.testing.assert_array_equal(pos[0], [200.0 + dx, 0.0])
+            assert sig[0] == 50.0
+    own, world = _head_on(_view(1, age=0.6, **kw))  # not flagged: as any other intent
+    got, ref = law.treat(own, world), DGCCoop().treat(own, world)
+    assert got[0] == ref[0] == {"other": COOPERATIVE}  # 0.6 s old: inside R0 + 2 V a, taken back from giving way
+    for a, b in zip(got[1:], ref[1:]):
+        np.testing.assert_array_equal(a, b)

@@ -329,3 +329,25 @@ def test_orca_flies_among_zones_alike(clockwise):
     free = simulate_fleet(scenario_from_dict(d), record=True, sensing="dense", seed=3)
     assert not np.array_equal(free.positions, f.positions)
     assert np.nanmin(f.distance_obstacles) > 0.0  # the ownship stays out of the zones
+
+
+@pytest.mark.parametrize("on_change", [False, True])
+def test_squeezed_senders_placed_where_they_broadcast_fly_alike(on_change):
+    """``squeezed_intent='stamp'`` (a squeezed sender at its broadcast position with the disc bound) on
+    the squeezed cluster of utm:5 (tests/sim/test_intent.py): both engines fly it bit for bit, and the
+    treatment is exercised (some decision holds a sender flagged squeezed)."""
+    from uavdaa.scenario.builtin import utm
+    from tests.sim.test_intent import _UTM5_SQUEEZE
+
+    d = utm(5)
+    d["parameters"]["time_limit"] = 12.0
+    d["parameters"]["intent"] = {"on_change": on_change}
+    d["vehicles"] = [{"id": i, "start": s, "goal": g, "speed": 14.0, "heading_deg": h, "guidance": "dgc-coop",
+                      "sees": "all", "cooperative": True} for i, s, h, g in _UTM5_SQUEEZE]
+    sc = scenario_from_dict(d)
+    flo = {"dgc-coop": {"squeezed_intent": "stamp"}}
+    e = simulate(sc, seed=0, engine="step", fleet_law_overrides=flo)
+    f = simulate_fleet(sc, seed=0, sensing="dense", record=True, fleet_law_overrides=flo)
+    for name in ("positions", "headings", "commands", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    assert any("squeezed" in r.treatment.values() for r in e.records)

@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from uavdaa.guidance._kernel import RESOLVING
-from uavdaa.guidance.intent import SQ_ANY_TURN, T_COOPERATIVE, T_GIVE_WAY, T_SQUEEZED, age_margin_kernel, treat_kernel
+from uavdaa.guidance.intent import SQ_ANY_TURN, SQ_STAMP, T_COOPERATIVE, T_GIVE_WAY, T_SQUEEZED, age_margin_kernel, treat_kernel
 
 # layout of the cooperative parameter vector prm
 (C_RC, C_STALE, C_BOUND, C_CAPTURE, C_R0, C_HORIZON, C_SIGMA, C_GROWTH, C_HYST_FORCED, C_TURN, C_GW_TURN,
@@ -23,7 +23,7 @@ from uavdaa.guidance.intent import SQ_ANY_TURN, T_COOPERATIVE, T_GIVE_WAY, T_SQU
 C_SIZE = 12
 # C_SQUEEZED: how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`):
 # `intent.SQ_SENSED` (1) its sensed row, `SQ_ANY_TURN` (2) its intent with the any-turn bound, `SQ_TRUST` (0)
-# as any other
+# as any other, `SQ_STAMP` (3) where it broadcast with the disc bound
 
 
 @numba.njit(cache=True)
@@ -89,6 +89,13 @@ def treat_rows(others, pos, vel, sig, own_x, own_y, own_vx, own_vy, time, shares
                 keep[q] = False
             else:
                 sig[q] = isig[r]
+        elif c[r] == T_SQUEEZED and mode == SQ_STAMP:
+            # the sender is within V a of where it broadcast (a the message's age): there, with the disc
+            # bound in its sigma (3 sigma = 3 intent_sigma + V a), at the velocity it is sensed to fly
+            j = v[r]
+            pos[q, 0] = ipos[r, 0]
+            pos[q, 1] = ipos[r, 1]
+            sig[q] = prm[C_SIGMA] + age[r] * (speed[j, held_slot[j]] + 3.0 * prm[C_GROWTH]) / 3.0
     return code, keep
 
 

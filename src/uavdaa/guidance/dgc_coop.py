@@ -25,8 +25,10 @@ of it. Per intruder, per decision:
   responsibility for the pair passes to the receiver; and it is not predicted along the aim it
   announced, which it does not hold while it chatters between slivers of free headings: it is the
   paper's non-cooperative intruder (``squeezed_intent='sensed'``, the default: sensed state,
-  sensor sigma) or is predicted with the any-turn bound in its sigma, ``intent_sigma`` + 2 V a / 3
-  (``'any-turn'``); ``'trust'`` is the rule before (treatment 'squeezed', docs/algorithm.md);
+  sensor sigma), or is predicted with the any-turn bound in its sigma, ``intent_sigma`` + 2 V a / 3
+  (``'any-turn'``), or is placed where it broadcast, at the velocity it is sensed to fly, with the disc
+  bound in its sigma, ``intent_sigma`` + V a / 3 (``'stamp'``); ``'trust'`` is the rule before
+  (treatment 'squeezed', docs/algorithm.md);
 * **reciprocity**: when a vehicle resolves against a cooperative intruder (not a squeezed one) of
   higher priority that is itself resolving against it, it takes the intruder's sense of rotation,
   so the two never mirror each other (both turn right or both turn left, each in its own frame).
@@ -59,7 +61,7 @@ from uavdaa.guidance.coop_kernel import (
     reciprocal_side,
     treat_rows,
 )
-from uavdaa.guidance.intent import SIDE_CODES, SQ_ANY_TURN, SQ_SENSED, SQ_TRUST
+from uavdaa.guidance.intent import SIDE_CODES, SQ_ANY_TURN, SQ_SENSED, SQ_STAMP, SQ_TRUST
 
 # why an intruder was or was not treated cooperatively (DGCCoopRecord.treatment)
 COOPERATIVE = "cooperative"  # predicted along its intent
@@ -71,7 +73,7 @@ NONCONFORMING = "nonconforming"  # measured track off its intent by more than co
 ARRIVED = "intent-arrived"  # its intent says it has arrived, but it is still seen
 SQUEEZED = "squeezed"  # its intent says it is squeezed: treated as non-cooperative, never left to give way
 TREATMENTS = (COOPERATIVE, GIVE_WAY, NOT_SHARING, NO_INTENT, STALE, NONCONFORMING, ARRIVED, SQUEEZED)
-_SQUEEZED_MODES = {"trust": SQ_TRUST, "sensed": SQ_SENSED, "any-turn": SQ_ANY_TURN}
+_SQUEEZED_MODES = {"trust": SQ_TRUST, "sensed": SQ_SENSED, "any-turn": SQ_ANY_TURN, "stamp": SQ_STAMP}
 _FORCE_HYSTERESIS = 10.0  # rad, above any deviation difference: the kernel keeps the side it is given
 
 
@@ -140,13 +142,16 @@ class DGCCoop(DGC):
     give_way_horizon : float
         Time (s) over which a stand-on vehicle checks that a lower-priority cooperative
         intruder's intent clears R0 of its own current track.
-    squeezed_intent : {'sensed', 'any-turn', 'trust'}
+    squeezed_intent : {'sensed', 'any-turn', 'stamp', 'trust'}
         How a fresh intent is read whose sender says it is squeezed (a decision since its previous
         broadcast gave up intruder margin under the squeeze rule, or found no heading at all): such
         a sender is never left out to give way (treatment 'squeezed'), and is 'sensed', the paper's
         non-cooperative intruder (its sensed state and the sensor's sigma), or 'any-turn', predicted
         along its intent with sigma ``intent_sigma`` + 2 V a / 3 (3 sigma covers any turn since the
-        stamp). 'trust' reads it as any other intent (the rule before).
+        stamp), or 'stamp', placed at its position at the stamp of its message with the velocity it is
+        sensed to fly and sigma ``intent_sigma`` + V a / 3 (3 sigma covers the V a it can have flown
+        since: the disc bound), non-conforming when measured farther than ``conformance_bound`` + V a
+        from there. 'trust' reads it as any other intent (the rule before).
 
     Examples
     --------
@@ -236,7 +241,7 @@ class DGCCoop(DGC):
         cov = world.intruder_cov
         if cov is not None:
             cov = np.array(cov, dtype=float, copy=True)
-            predicted = (COOPERATIVE, SQUEEZED) if self.squeezed_intent == "any-turn" else (COOPERATIVE,)
+            predicted = (COOPERATIVE, SQUEEZED) if self.squeezed_intent in ("any-turn", "stamp") else (COOPERATIVE,)
             coop = np.array([treatment.get(i) in predicted for i in ids], dtype=bool)
             if coop.any():
                 cov[coop] = np.eye(2) * (sig[coop] ** 2)[:, None, None]  # sigma(a), isotropic

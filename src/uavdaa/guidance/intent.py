@@ -233,7 +233,7 @@ def _last_waypoint(plan):
 # treatment codes of `treat_kernel`, in the order of uavdaa.guidance.dgc_coop.TREATMENTS
 T_COOPERATIVE, T_GIVE_WAY, T_NOT_SHARING, T_NO_INTENT, T_STALE, T_NONCONFORMING, T_ARRIVED, T_SQUEEZED = range(8)
 # how a fresh intent whose sender says it is squeezed is read (`DGCCoop.squeezed_intent`)
-SQ_TRUST, SQ_SENSED, SQ_ANY_TURN = 0, 1, 2
+SQ_TRUST, SQ_SENSED, SQ_ANY_TURN, SQ_STAMP = 0, 1, 2, 3
 
 
 @numba.njit(cache=True)
@@ -249,7 +249,10 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
     ``T_SQUEEZED`` (never left out to give way) with ``squeezed_mode`` ``SQ_SENSED`` (the sender is
     treated as non-cooperative: nothing is written, its sensed row stands) or ``SQ_ANY_TURN`` (once it
     conforms, its intent's prediction is written, to be read with the any-turn bound of
-    `age_margin_kernel`); with ``SQ_TRUST`` it is read as any other.
+    `age_margin_kernel`) or ``SQ_STAMP`` (its position at the stamp of its message is written, the velocity
+    left to the sensed row's: `coop_kernel.treat_rows` gives it the disc bound, the farthest it can have
+    flown since; non-conforming when measured farther than ``bound`` plus that); with ``SQ_TRUST`` it is
+    read as any other.
     """
     k = v.shape[0]
     code = np.empty(k, dtype=np.int64)
@@ -271,6 +274,18 @@ def treat_kernel(v, meas, time, shares, held_stamp, held_slot, stamp, position, 
         flagged = squeezed_mode != SQ_TRUST and squeezed[j, q]
         if flagged and squeezed_mode == SQ_SENSED:
             code[r] = T_SQUEEZED
+            continue
+        if flagged and squeezed_mode == SQ_STAMP:
+            px = position[j, q, 0]
+            py = position[j, q, 1]
+            if not (math.hypot(px - meas[r, 0], py - meas[r, 1]) <= bound + speed[j, q] * age):
+                code[r] = T_NONCONFORMING
+                continue
+            code[r] = T_SQUEEZED
+            out_pos[r, 0] = px
+            out_pos[r, 1] = py
+            out_vel[r, 0] = 0.0
+            out_vel[r, 1] = 0.0
             continue
         px = position[j, q, 0]
         py = position[j, q, 1]
