@@ -10,7 +10,7 @@ and positions (the true positions stand for the measured ones, so a conformance 
 from the flight's by the sensor's error): the treatment, the age of the message held, whether it
 said resolving or squeezed, its aim and defining vehicle, and how far its prediction was from the
 truth. Prints the run's figures (as `uavdaa.experiments.dense.fly_dense`: minimum separation,
-losses of separation, arrival, mean delay) and, for every pair below 0.98 R0, the 2.5 s before its
+losses of separation, arrival, mean delay; and the intent broadcasts per vehicle and second airborne) and, for every pair below 0.98 R0, the 2.5 s before its
 closest approach: (t, distance, the first's view of the second, the second's of the first, their
 headings in degrees).
 """
@@ -61,11 +61,12 @@ def trace(spec, law_params=None, overrides=(), near=65.0):
                 "defining": ids[m_defining[b, q]] if held and m_defining[b, q] >= 0 else None,
                 "off": round(math.dist(pos[0], P[b]), 1) if c[0] in (0, 1) else None}
 
-    logs, los, n_los = {}, set(), 0
+    logs, los, n_los, airborne = {}, set(), 0, 0
     while not sim.done:
         P, V, H, k = sim.pos.copy(), sim.vel.copy(), sim.heading.copy(), sim.k
         sim.step()  # the decisions of step k saw P and the intent tables as they are now (after step k's tick)
         idx = np.flatnonzero(sim.active)
+        airborne += idx.size
         now = _pairs_within(sim.pos, idx, p.R0)
         n_los += len(now - los)
         los = now
@@ -82,7 +83,8 @@ def trace(spec, law_params=None, overrides=(), near=65.0):
     row = {"scenario": sc.name, "law_params": law_params, "overrides": list(overrides),
            "fleet_min_separation_vehicles_m": sim.metrics()["fleet_min_separation_vehicles_m"],
            "losses_of_separation": n_los, "arrival_rate": float(arrived.mean()),
-           "mean_delay_s": float(delay.mean()) if delay.size else None}
+           "mean_delay_s": float(delay.mean()) if delay.size else None,
+           "broadcasts_per_vehicle_s": float(net[15][0]) / (airborne * p.dt)}
     bad = {q: v for q, v in logs.items() if min(x[1] for x in v) < 0.98 * p.R0}
     return row, bad, ids
 

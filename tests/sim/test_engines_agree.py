@@ -77,7 +77,8 @@ def coop_scenarios(draw):
     d = draw(scenarios())
     d["parameters"]["intent"] = {"rate_hz": draw(st.sampled_from([0.5, 1.0, 2.0, 10.0])),
                                  "latency_s": draw(st.sampled_from([0.0, 0.25, 1.0])),
-                                 "loss": draw(st.sampled_from([0.0, 0.2, 0.5]))}
+                                 "loss": draw(st.sampled_from([0.0, 0.2, 0.5])),
+                                 "aim_error_m": draw(st.sampled_from([None, 0.0, 3.0]))}  # None: no aim trigger
     for i, v in enumerate(d["vehicles"]):
         v["cooperative"] = draw(st.sampled_from([True, True, False]))
         if v.get("sees", "all") == "all" and v["guidance"] in ("dgc", "apf"):

@@ -4,6 +4,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from uavdaa.scenario.builtin import utm
 from uavdaa.scenario.io import load_scenario
@@ -160,6 +162,51 @@ def test_on_change_a_sender_broadcasts_when_its_resolution_changes(latency):
     assert heard[False] == [0.0, 1.0, 2.0]
     # a decision is broadcast at the next step's tick: left decided at 3, right at 6, squeezed at 13
     assert heard[True] == [0.0, 0.4, 0.7, 1.0, 1.4, 2.0]
+
+
+@settings(max_examples=25, deadline=None)
+@given(steps=st.lists(st.floats(-0.4, 0.4), min_size=10, max_size=60), error=st.sampled_from([0.0, 1.0, 3.0, 8.0]),
+       speed=st.floats(5.0, 30.0), rate=st.sampled_from([0.5, 1.0, 2.0]), aim0=st.floats(-math.pi, math.pi))
+def test_a_resolving_sender_whose_aim_sweeps_is_heard_when_the_aim_has_moved_by_the_bound(steps, error, speed, rate,
+                                                                                          aim0):
+    """A sender resolving on one side against one vehicle, its aim moving by ``steps`` (rad per step), is
+    re-broadcast at exactly the steps at which the points reached after one period flown at its speed on
+    the aim of its latest message and on its aim now are further apart than ``aim_error_m`` (replayed
+    by brute force on the positions), besides every period; without the key, only on the period and
+    when it starts resolving."""
+    from types import SimpleNamespace
+
+    pos, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([True, True])
+    vel = np.array([speed, speed])
+    aims = aim0 + np.cumsum(steps)
+    heard = {}
+    for key in (error, None):
+        over = {"rate_hz": rate} | ({} if key is None else {"aim_error_m": key})
+        net = IntentNetwork(_coop(**over), seed=0)
+        sent = []
+        for k in range(len(aims)):
+            net.tick(k, pos, vel, active)
+            if np.isfinite(net.r_stamp[0, 1]) and (not sent or sent[-1] != round(net.r_stamp[0, 1] / net.dt)):
+                sent.append(round(net.r_stamp[0, 1] / net.dt))
+            net.decided(1, SimpleNamespace(status="resolving", side="left", target=float(aims[k]),
+                                           defining_object="uav0", squeezed=False))
+        heard[key] = sent
+    period = max(1, round(1.0 / (rate * 0.1)))
+    T = period * 0.1
+    expect, last = [], None  # the brute-force replay: what the last message said against the decision of k - 1
+    for k in range(len(aims)):
+        now = aims[k - 1] if k > 0 else None
+        if k % period == 0 or last is None:  # on the period, or the first message that says resolving
+            fire = True
+        else:
+            gap = speed * T * np.array([math.cos(now) - math.cos(last), math.sin(now) - math.sin(last)])
+            fire = float(np.hypot(*gap)) > error
+        if fire:
+            expect.append(k)
+            last = now
+    assert heard[error] == expect
+    # without the key: on the period and when it starts resolving (step 1) only
+    assert heard[None] == [k for k in range(len(aims)) if k % period == 0 or k == 1]
 
 
 def _reference_network(coop, period, delay, loss, rng, steps, active):

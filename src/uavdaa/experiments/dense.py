@@ -121,7 +121,8 @@ def fly_dense(spec: str, law: str, *, seed: int = 0, overrides=(), label: str | 
         "wall_per_step_ms": 1e3 * wall / steps,
         "cpu_per_step_ms": 1e3 * cpu / steps,  # the process's CPU time per step (a shared machine's load aside)
         "time_limit_s": p.time_limit,
-        "intent": {"rate_hz": p.intent.rate_hz, "latency_s": p.intent.latency_s, "loss": p.intent.loss},
+        "intent": {"rate_hz": p.intent.rate_hz, "latency_s": p.intent.latency_s, "loss": p.intent.loss,
+                   "aim_error_m": p.intent.aim_error_m},
     }
     if sim.intent is not None:
         row["intent_broadcasts"] = sim.intent.broadcasts

@@ -60,13 +60,17 @@ class IntentParams:
     ``loss`` the probability that one receiver misses one broadcast (independent draws);
     ``on_change`` a sender also broadcasts at once when its resolution changes (its resolving
     status, side or defining vehicle) or it becomes squeezed, besides every period (the default:
-    docs/algorithm.md, "A squeezed sender says so", measured it).
+    docs/algorithm.md, "A squeezed sender says so", measured it). ``aim_error_m`` (m, None: off) makes
+    the on-change broadcast also fire when a resolving sender's aim has moved from its latest
+    message's by an angle d whose prediction error over one broadcast period, 2 V T sin(d / 2),
+    exceeds it (docs/algorithm.md, "A clear sender turning back to its plan").
     """
 
     rate_hz: float = 1.0
     latency_s: float = 0.0
     loss: float = 0.0
     on_change: bool = True
+    aim_error_m: float | None = None
 
 
 def default_nmac_radius(R0: float, separation: str | None) -> float:
@@ -319,7 +323,7 @@ def _sensor(d, path):
 
 
 def _intent(d, path):
-    _check_keys(d, path, ("rate_hz", "latency_s", "loss", "on_change"))
+    _check_keys(d, path, ("rate_hz", "latency_s", "loss", "on_change", "aim_error_m"))
     on_change = d.get("on_change", True)
     if not isinstance(on_change, bool):
         _fail(f"{path}.on_change", f"expected true or false, got {on_change!r}")
@@ -328,6 +332,8 @@ def _intent(d, path):
         rate_hz=_number(d.get("rate_hz", 1.0), f"{path}.rate_hz", positive=True, maximum=1e3, minimum_positive=1e-6),
         latency_s=_number(d.get("latency_s", 0.0), f"{path}.latency_s", nonneg=True, maximum=1e4),
         loss=_probability(d.get("loss", 0.0), f"{path}.loss"),
+        aim_error_m=_number(d.get("aim_error_m", IntentParams.aim_error_m), f"{path}.aim_error_m", nonneg=True,
+                            allow_none=True, maximum=1e6),
     )
 
 
@@ -624,6 +630,8 @@ def scenario_to_dict(s: Scenario) -> dict:
         params["intent"] = dict(rate_hz=p.intent.rate_hz, latency_s=p.intent.latency_s, loss=p.intent.loss)
         if p.intent.on_change != IntentParams.on_change:
             params["intent"]["on_change"] = p.intent.on_change
+        if p.intent.aim_error_m != IntentParams.aim_error_m:
+            params["intent"]["aim_error_m"] = p.intent.aim_error_m
     obstacles = []
     for o in s.obstacles + s.informative:  # the blocking ones first; the policy sorts them again on reading
         od = {"name": o.name, "vertices": o.vertices.tolist()}

@@ -15,7 +15,11 @@ most `HISTORY` broadcast periods (then it is gone, as if lost).
 With ``on_change`` (the default) a sender also broadcasts at any step at which what its latest message said of its
 resolution no longer holds: it resolves or stops resolving, changes its side or the vehicle it
 resolves against, or is squeezed where its last message said it was not (as ASTM F3548 updates an
-operational intent when it changes); the periodic broadcasts go on as before.
+operational intent when it changes); the periodic broadcasts go on as before. With ``aim_error_m`` set it
+also broadcasts when, still resolving on the same side against the same vehicle, its aim has turned from its
+latest message's by an angle d that, flown at its speed V for one broadcast period T, would put it further than
+``aim_error_m`` from where its receivers predict it: 2 V T sin(d / 2) > ``aim_error_m`` (the chord between the
+two headings' positions after T).
 
 Priority ranks are the vehicles' order in the scenario (the order the flights were filed: first
 filed, first served); `uavdaa.guidance.dgc_coop` documents what the law does with them.
@@ -61,6 +65,8 @@ class IntentNetwork:
         self.delay = max(0, int(math.ceil(ip.latency_s / p.dt - 1e-9)))
         self.loss = float(ip.loss)
         self.on_change = bool(ip.on_change)
+        aim_error = getattr(ip, "aim_error_m", None)
+        self.aim_error = math.nan if aim_error is None else float(aim_error)
         self.rng = np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(INTENT_STREAM_KEY,)))
         K = self.slots = self.delay // self.period + HISTORY
         self.plan = np.array([v.goal for v in vs], dtype=float).reshape(n, 1, 2)  # the plan: the goal
@@ -122,8 +128,9 @@ class IntentNetwork:
         return (self.m_heading,)
 
     def settings(self):
-        """(dt, period, delay, loss, on_change) as `intent_tick` reads them."""
-        return np.array([self.dt, self.period, self.delay, self.loss, 1.0 if self.on_change else 0.0])
+        """(dt, period, delay, loss, on_change, aim_error) as `intent_tick` reads them (aim_error NaN: off)."""
+        return np.array([self.dt, self.period, self.delay, self.loss, 1.0 if self.on_change else 0.0,
+                         self.aim_error])
 
     def decided(self, i: int, record) -> None:
         """Vehicle ``i``'s law decided with ``record``: what its next broadcast says of its resolution."""
@@ -174,10 +181,23 @@ def _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot):
 
 
 @numba.njit(cache=True)
+def aim_moved(aim_sent, aim_now, speed, horizon, error):
+    """Whether a sender at ``speed`` (m/s) that announced ``aim_sent`` and now aims at ``aim_now`` (rad) is
+    further than ``error`` (m) from where it was predicted after ``horizon`` s flown on each:
+    2 speed horizon sin(d / 2) > error, d the angle between the aims (NaN error or aims: never)."""
+    if not (error >= 0.0) or not (aim_sent == aim_sent) or not (aim_now == aim_now):
+        return False
+    d = abs(aim_now - aim_sent) % (2.0 * math.pi)
+    d = min(d, 2.0 * math.pi - d)
+    return 2.0 * speed * horizon * math.sin(0.5 * d) > error
+
+
+@numba.njit(cache=True)
 def _changed(s, count, m_resolving, m_side, m_defining, m_squeezed, res_resolving, res_side, res_defining,
-             res_squeezed):
+             res_squeezed, m_aim, res_aim, speed, horizon, aim_error):
     """Whether sender s's latest decisions no longer say what its latest message did: it resolves or stops
-    resolving, changes side or defining vehicle, or is squeezed where the message said it was not."""
+    resolving, changes side or defining vehicle, is squeezed where the message said it was not, or (with
+    ``aim_error`` not NaN) its aim has moved by more than `aim_moved` allows over ``horizon`` s."""
     c = count[s]
     if c == 0:
         return True
@@ -185,6 +205,8 @@ def _changed(s, count, m_resolving, m_side, m_defining, m_squeezed, res_resolvin
     if m_resolving[s, q] != res_resolving[s]:
         return True
     if res_resolving[s] and (m_side[s, q] != res_side[s] or m_defining[s, q] != res_defining[s]):
+        return True
+    if res_resolving[s] and aim_moved(m_aim[s, q], res_aim[s], speed[s], horizon, aim_error):
         return True
     return res_squeezed[s] and not m_squeezed[s, q]
 
@@ -197,7 +219,8 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
     what is due is delivered. A broadcast carries ``res_squeezed`` (squeezed since the previous
     broadcast) into ``m_squeezed`` and resets it, and the sender's ``heading`` (rad, its state) into
     ``m_heading``. With on_change (``settings[4]``) a sender whose
-    resolution differs from its latest message's (`_changed`) broadcasts at any step. The loss draws
+    resolution differs from its latest message's (`_changed`; its aim by `aim_moved` over one period with
+    the error ``settings[5]``, NaN: off) broadcasts at any step. The loss draws
     are ``rng.random()`` per (receiver, sender) in that order, every receiver included (as
     ``rng.random((vehicles, senders))``)."""
     dt = settings[0]
@@ -207,6 +230,7 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
     n = coop.shape[0]
     _deliver(k, p_due, p_stamp, p_slot, p_got, r_stamp, r_slot)
     on_change = settings.shape[0] > 4 and settings[4] > 0.5
+    aim_error = settings[5] if settings.shape[0] > 5 else np.nan
     periodic = k % period == 0
     if periodic or on_change:
         t = k * dt
@@ -215,7 +239,8 @@ def intent_tick(k, settings, pos, speed, active, coop, count, m_stamp, m_pos, m_
         m = 0
         for s in range(n):
             if coop[s] and active[s] and (periodic or _changed(s, count, m_resolving, m_side, m_defining, m_squeezed,
-                                                               res_resolving, res_side, res_defining, res_squeezed)):
+                                                               res_resolving, res_side, res_defining, res_squeezed,
+                                                               m_aim, res_aim, speed, period * dt, aim_error)):
                 send[s] = True
                 m += 1
         if m > 0:
