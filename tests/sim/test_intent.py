@@ -172,8 +172,8 @@ def test_a_resolving_sender_whose_aim_sweeps_is_heard_when_the_aim_has_moved_by_
     """A sender resolving on one side against one vehicle, its aim moving by ``steps`` (rad per step), is
     re-broadcast at exactly the steps at which the points reached after one period flown at its speed on
     the aim of its latest message and on its aim now are further apart than ``aim_error_m`` (replayed
-    by brute force on the positions), besides every period; without the key, only on the period and
-    when it starts resolving."""
+    by brute force on the positions), besides every period; with ``aim_error_m`` null, only on the period
+    and when it starts resolving."""
     from types import SimpleNamespace
 
     pos, active = np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([True, True])
@@ -181,7 +181,7 @@ def test_a_resolving_sender_whose_aim_sweeps_is_heard_when_the_aim_has_moved_by_
     aims = aim0 + np.cumsum(steps)
     heard = {}
     for key in (error, None):
-        over = {"rate_hz": rate} | ({} if key is None else {"aim_error_m": key})
+        over = {"rate_hz": rate, "aim_error_m": "null" if key is None else key}
         net = IntentNetwork(_coop(**over), seed=0)
         sent = []
         for k in range(len(aims)):
@@ -205,7 +205,7 @@ def test_a_resolving_sender_whose_aim_sweeps_is_heard_when_the_aim_has_moved_by_
             expect.append(k)
             last = now
     assert heard[error] == expect
-    # without the key: on the period and when it starts resolving (step 1) only
+    # null: on the period and when it starts resolving (step 1) only
     assert heard[None] == [k for k in range(len(aims)) if k % period == 0 or k == 1]
 
 

@@ -63,14 +63,15 @@ class IntentParams:
     docs/algorithm.md, "A squeezed sender says so", measured it). ``aim_error_m`` (m, None: off) makes
     the on-change broadcast also fire when a resolving sender's aim has moved from its latest
     message's by an angle d whose prediction error over one broadcast period, 2 V T sin(d / 2),
-    exceeds it (docs/algorithm.md, "A clear sender turning back to its plan").
+    exceeds it; the default 3 m is dgc-coop's ``intent_sigma``, the error its receivers assume of a
+    fresh intent (docs/algorithm.md, "A clear sender turning back to its plan", measured it).
     """
 
     rate_hz: float = 1.0
     latency_s: float = 0.0
     loss: float = 0.0
     on_change: bool = True
-    aim_error_m: float | None = None
+    aim_error_m: float | None = 3.0
 
 
 def default_nmac_radius(R0: float, separation: str | None) -> float:

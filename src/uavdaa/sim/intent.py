@@ -15,11 +15,11 @@ most `HISTORY` broadcast periods (then it is gone, as if lost).
 With ``on_change`` (the default) a sender also broadcasts at any step at which what its latest message said of its
 resolution no longer holds: it resolves or stops resolving, changes its side or the vehicle it
 resolves against, or is squeezed where its last message said it was not (as ASTM F3548 updates an
-operational intent when it changes); the periodic broadcasts go on as before. With ``aim_error_m`` set it
-also broadcasts when, still resolving on the same side against the same vehicle, its aim has turned from its
-latest message's by an angle d that, flown at its speed V for one broadcast period T, would put it further than
-``aim_error_m`` from where its receivers predict it: 2 V T sin(d / 2) > ``aim_error_m`` (the chord between the
-two headings' positions after T).
+operational intent when it changes); the periodic broadcasts go on as before. With ``aim_error_m`` (3 m by
+default; null: off) it also broadcasts when, still resolving on the same side against the same vehicle, its
+aim has turned from its latest message's by an angle d that, flown at its speed V for one broadcast period T,
+would put it further than ``aim_error_m`` from where its receivers predict it: 2 V T sin(d / 2) >
+``aim_error_m`` (the chord between the two headings' positions after T).
 
 Priority ranks are the vehicles' order in the scenario (the order the flights were filed: first
 filed, first served); `uavdaa.guidance.dgc_coop` documents what the law does with them.
