@@ -28,7 +28,10 @@ with its roll-in), 'unicycle-limited+kin+lag+turnrc' both on the limited unicycl
 '+bank' gives the law the coordinated turn rate of the aircraft's bank as its own turn rate (the
 dynamics' ``turn_rate`` 'bank') instead of its yaw rate, which turbulence shakes; '+joint' DGC's
 ``joint_recognition`` (several intruders recognised together at the last decision from which a turn
-clears them all; 'unicycle-limited+kin+lag+turnrc+joint' and '<aircraft>+kin+rollid+rollout+lag+turnrc+joint+bank'). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
+clears them all; 'unicycle-limited+kin+lag+turnrc+joint' and '<aircraft>+kin+rollid+rollout+lag+turnrc+joint+bank');
+'+keep' DGC's ``squeeze_keep_side`` (with every heading blocked, the least margin that frees a heading
+on the side committed to; '<aircraft>+kin+rollid+rollout+lag+turnrc+keep+bank', with '+joint' too as
+'...+lag+turnrc+joint+keep+bank', and 'unicycle-limited+kin+lag+turnrc+keep'). ``--seeds START --count N`` replaces the encounters by N held-out draws of the
 same family, seeds START .. START+N-1 (the first half with one intruder, the rest with two; no
 'paper'); ``--models`` keeps only the ownship models named (e.g. ``unicycle,c172x+kin``); ``--sigma S``
 sets the sensor's position sigma (m at the paper's scale, scaled by k; 0: exact positions) and
@@ -129,9 +132,11 @@ def configs():
                                                                         "law_knows_limit": True}
         yield aircraft, V, "unicycle-limited+kin+lag+turnrc", None
         yield aircraft, V, "unicycle-limited+kin+lag+turnrc+joint", None
+        yield aircraft, V, "unicycle-limited+kin+lag+turnrc+keep", None
         # the own turn rate from the bank (the dynamics' turn_rate 'bank') instead of the yaw rate; and
-        # the joint recognition of several intruders (DGC's joint_recognition)
-        for extra in ("", "+lag+turnrc", "+lag+turnrc+joint"):
+        # the joint recognition of several intruders (DGC's joint_recognition), the squeeze rule keeping
+        # the committed side (DGC's squeeze_keep_side)
+        for extra in ("", "+lag+turnrc", "+lag+turnrc+joint", "+lag+turnrc+keep", "+lag+turnrc+joint+keep"):
             yield aircraft, V, f"{aircraft}+kin+rollid+rollout{extra}+bank", {
                 "model": "jsbsim", "aircraft": aircraft, "law_knows_limit": True, "turn_rate": "bank"}
 
@@ -181,6 +186,8 @@ def overrides(model, V, aircraft=None, lag=0.0):
         o["turn_recognition"] = True
     if "+joint" in model:
         o["joint_recognition"] = True
+    if "+keep" in model:
+        o["squeeze_keep_side"] = True
     if "+lead" in model:
         o["lead_time"] = LEAD
     if "+kin" in model:

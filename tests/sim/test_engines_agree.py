@@ -222,6 +222,24 @@ def test_kinematic_bands_and_lead_fly_alike(over):
     assert not np.array_equal(plain.commands, e.commands)  # the options change the flight
 
 
+def test_the_squeeze_keeping_its_side_flies_alike():
+    """DGC's squeeze_keep_side lives in the compiled kernel: on a generated squeeze (examples/dgc_squeeze.py's
+    encounter 828, squeezed between a zone and two intruders) both engines fly it step for step, and it
+    changes the flight."""
+    from uavdaa.scenario.squeeze import squeeze_scenario
+
+    ss = np.random.SeedSequence([0, 828])
+    sc = scenario_from_dict(squeeze_scenario(np.random.default_rng(ss.spawn(1)[0])))
+    kw = dict(seed=int(ss.generate_state(1)[0]), law_overrides={"squeeze_keep_side": True})
+    assert fleet_unsupported(sc, law_overrides=kw["law_overrides"]) is None
+    e = simulate(sc, engine="step", **kw)
+    f = simulate_fleet(sc, record=True, **kw)
+    for name in ("positions", "headings", "commands", "distance_obstacles", "distance_vehicles", "arrived_at"):
+        np.testing.assert_array_equal(getattr(f, name), getattr(e, name), err_msg=name)
+    plain = simulate_fleet(sc, record=True, seed=kw["seed"])
+    assert not np.array_equal(plain.commands, f.commands)
+
+
 def test_turn_recognition_is_refused_with_sparse_sensing_by_name():
     from uavdaa import load_scenario
     sc = load_scenario("ring:5", overrides=["parameters.turn_rate_limit=0.2"])

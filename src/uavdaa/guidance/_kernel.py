@@ -1172,8 +1172,12 @@ def unpack(packed):
 # layout of the configuration vector of dgc_decide
 (CFG_R0, CFG_K, CFG_CAPTURE, CFG_HYST, CFG_MARGIN, CFG_DT, CFG_RMAX, CFG_RC, CFG_SIDE_RULE, CFG_REACH, CFG_PROB,
  CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT, CFG_PLAG, CFG_TURN_RC,
- CFG_JOINT_RC) = range(20)
-CFG_SIZE = 20
+ CFG_JOINT_RC, CFG_SQUEEZE_SIDE) = range(21)
+CFG_SIZE = 21
+# CFG_SQUEEZE_SIDE: 1 the squeeze rule keeps the side committed to (the previous decision's side, else
+# the sign of the own turn rate state[6]): the least margin that frees a heading reached by turning that
+# way by less than pi, another opening only when none can (docs/dynamics.md, "Two intruders at once");
+# 0 the least margin that frees any heading.
 # CFG_JOINT_RC: 1 joint recognition (with CFG_TURN_RC): the closing intruders that, with the recognised
 # ones, would leave no clearing turn after one more decision (CFG_DT) are recognised too
 # (`joint_recognition`); 0 each intruder by its own range.
@@ -1246,6 +1250,21 @@ def _all_blocked(b_s, b_l, b_o, theta_way):
         if contains_kernel(m_s[c], m_l[c], theta_way):
             return m_l[c] >= TWO_PI
     return False
+
+
+@numba.njit(cache=True)
+def _frees_side(b_s, b_l, b_o, phi, s):
+    """True when a heading reached from ``phi`` by a turn of less than pi towards side ``s`` (LEFT: the
+    heading increasing) is free of the bands: ``phi`` itself free, or the edge on side ``s`` of the blocked
+    component holding ``phi`` less than pi away."""
+    m_s, m_l, _, _ = union_kernel(b_s, b_l, b_o, b_o, b_s.shape[0])
+    for c in range(m_s.shape[0]):
+        if contains_kernel(m_s[c], m_l[c], phi):
+            if m_l[c] >= TWO_PI:
+                return False
+            d = (m_s[c] + m_l[c] - phi) % TWO_PI if s == LEFT else (phi - m_s[c]) % TWO_PI
+            return d < math.pi
+    return True
 
 
 @numba.njit(cache=True)
@@ -1336,6 +1355,7 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     m_s, m_l, m_lo, m_hi = union_kernel(b_s, b_l, b_o, b_o, b_s.shape[0])
     zones_only = False  # every heading is blocked by the zones alone
     give = 0.0  # the intruder margin the squeeze rule gives up (in the packed decision)
+    forced = NO_SIDE  # the side the squeeze rule kept (CFG_SQUEEZE_SIDE), NO_SIDE when none
     if cfg[CFG_SQUEEZE] > 0.5 and m_s.shape[0] == 1 and m_l[0] >= TWO_PI and nb_int == 0:
         zones_only = True
     elif cfg[CFG_SQUEEZE] > 0.5 and m_s.shape[0] == 1 and m_l[0] >= TWO_PI:
@@ -1351,13 +1371,20 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
             y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0, cap,
                                          0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         else:
+            if cfg[CFG_SQUEEZE_SIDE] > 0.5:
+                # keep the side committed to: the previous side, else the turn in progress
+                keep = prev_side
+                if keep == NO_SIDE and state.shape[0] > 6 and state[6] != 0.0:
+                    keep = LEFT if state[6] > 0.0 else RIGHT
+                if keep != NO_SIDE and _frees_side(y_s, y_l, y_o, phi, keep):
+                    forced = keep  # some margin frees a heading on that side: the least such
             lo = 0.0
             hi = 2.0
             for _ in range(_YIELD_STEPS):
                 mid = 0.5 * (lo + hi)
                 y_s, y_l, y_o = _yield_bands(px, py, V, phi, theta_way, R_way, int_pos, int_vel, o_rec, o_Rp, R0,
                                              cap, mid, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
-                if _all_blocked(y_s, y_l, y_o, theta_way):
+                if (not _frees_side(y_s, y_l, y_o, phi, forced)) if forced != NO_SIDE else _all_blocked(y_s, y_l, y_o, theta_way):
                     lo = mid
                 else:
                     hi = mid
@@ -1377,9 +1404,15 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     urgency = V / max(c_ahead, 1e-3) if (c_ahead < np.inf and cfg[CFG_REACH] > 0.0) else 0.0
     comp = -1
     for c in range(m_s.shape[0]):
-        if contains_kernel(m_s[c], m_l[c], theta_way):
+        if contains_kernel(m_s[c], m_l[c], phi if forced != NO_SIDE else theta_way):
             comp = c
             break
+    if comp < 0 and forced != NO_SIDE:
+        forced = NO_SIDE  # the current heading itself was freed: the decision as without the kept side
+        for c in range(m_s.shape[0]):
+            if contains_kernel(m_s[c], m_l[c], theta_way):
+                comp = c
+                break
     if comp < 0:
         psi = _turn_away(px, py, phi, wrap_scalar(theta_way - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos)
         pc = psi - swing if swing != 0.0 else psi
@@ -1420,7 +1453,9 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
     dev_R = abs(wrap_scalar(edge_R - ref))
     dev_L = abs(wrap_scalar(edge_L - ref))
     side = RIGHT if dev_R < dev_L else LEFT  # eq. (12) / (13)
-    if prev_side != NO_SIDE and side != prev_side:
+    if forced != NO_SIDE:
+        side = forced  # the squeeze kept the side: the edge of the current heading's component on it
+    elif prev_side != NO_SIDE and side != prev_side:
         # Commitment: going round the same object, keep the side; when the committed edge now belongs
         # to another object (the component grew on that side), switch only for a clear gain.
         committed_owner = m_hi[comp] if prev_side == LEFT else m_lo[comp]
@@ -1442,7 +1477,12 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
         gap = (edge - (m_s[prv] + m_l[prv])) % TWO_PI if nm > 1 else TWO_PI - m_l[comp]
         R_d = o_Rlo[owner]
     target = edge + side * min(edge_margin, 0.5 * gap)
-    psi = _turn_away(px, py, phi, wrap_scalar(target - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off, int_pos)
+    if forced != NO_SIDE:
+        # the kept side is the sense of the turn (the edge less than pi that way, `_frees_side`)
+        psi = side * ((side * (target - phi)) % TWO_PI)
+    else:
+        psi = _turn_away(px, py, phi, wrap_scalar(target - phi), R0, N, o_rec, o_clear, poly_x, poly_y, poly_off,
+                         int_pos)
     Rb = o_Rb[owner]
     if owner < N:
         V_d = math.hypot(V * math.cos(edge) - int_vel[owner, 0], V * math.sin(edge) - int_vel[owner, 1])

@@ -15,6 +15,7 @@ from uavdaa.guidance._kernel import (
     CFG_CAPTURE,
     CFG_DT,
     CFG_JOINT_RC,
+    CFG_SQUEEZE_SIDE,
     CFG_HYST,
     CFG_K,
     CFG_KINEMATIC,
@@ -322,6 +323,14 @@ class DGC(LawBase):
         single head-on case; two intruders can close every heading from farther. No parameter. False
         (the default) is each intruder by its own range. In the compiled kernel, so the fleet stepper
         flies it too (dense sensing).
+    squeeze_keep_side : bool
+        With ``squeeze='keep-zones'``: when every heading is blocked, give up the least intruder margin
+        that frees a heading reached by turning less than pi towards the side committed to (the
+        previous decision's side, else the sign of ``OwnState.turn_rate``), and steer to the edge on
+        that side of the blocked component holding the current heading; the least margin freeing any
+        heading (the rule without it) only when no margin frees one on that side, or with no side
+        committed. No parameter. False (the default) is the squeeze rule of docs/algorithm.md. In the
+        compiled kernel, so the fleet stepper flies it too (docs/dynamics.md, "Two intruders at once").
     h0 : float or None
         Vertical separation (m) of the 3-D extension (docs/algorithm.md, "The vertical"); None is
         the paper's 2-D law. Used when the own state and the perception carry altitudes.
@@ -369,6 +378,7 @@ class DGC(LawBase):
     perception_lag: float = 0.0
     turn_recognition: bool = False
     joint_recognition: bool = False
+    squeeze_keep_side: bool = False
     h0: float | None = None
     lookahead_time: float | None = None
     vertical: bool = True
@@ -405,6 +415,10 @@ class DGC(LawBase):
             raise ValueError(f"joint_recognition: must be true or false, got {p['joint_recognition']!r}")
         if p["joint_recognition"] and not p["turn_recognition"]:
             raise ValueError("joint_recognition: recognition from the turn of several intruders; set turn_recognition too")
+        if not isinstance(p["squeeze_keep_side"], bool):
+            raise ValueError(f"squeeze_keep_side: must be true or false, got {p['squeeze_keep_side']!r}")
+        if p["squeeze_keep_side"] and p["squeeze"] != "keep-zones":
+            raise ValueError("squeeze_keep_side: a form of the squeeze rule; not with squeeze='nearest'")
         for key, allowed in (("probability", ("paper", "exact")), ("squeeze", ("keep-zones", "nearest"))):
             if p[key] not in allowed:
                 raise ValueError(f"{key}: must be {' or '.join(map(repr, allowed))}, got {p[key]!r}")
@@ -432,6 +446,7 @@ class DGC(LawBase):
         cfg[CFG_PLAG] = float(p["perception_lag"])
         cfg[CFG_TURN_RC] = 1.0 if p["turn_recognition"] else 0.0
         cfg[CFG_JOINT_RC] = 1.0 if p["joint_recognition"] else 0.0
+        cfg[CFG_SQUEEZE_SIDE] = 1.0 if p["squeeze_keep_side"] else 0.0
         self._cache("_cfg", cfg)
         plain = cfg.copy()
         plain[CFG_SQUEEZE] = 0.0
