@@ -68,14 +68,12 @@ def squeezes(draw):
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
-@given(squeezes(), st.booleans())
-def test_the_margin_given_up_is_the_least_that_frees_the_committed_side(case, by_turn_rate):
+@given(squeezes())
+def test_the_margin_given_up_is_the_least_that_frees_the_committed_side(case):
     phi, pos, vel, sigma, side = case
     goal = 1.0e4 * np.array([math.cos(phi + 0.3), math.sin(phi + 0.3)])
-    # the committed side from the previous decision, or (no memory) from the turn in progress
-    own = OwnState(position=np.zeros(2), heading=phi, speed=V, goal=goal,
-                   turn_rate=0.1 * side if by_turn_rate else None)
-    memory = None if by_turn_rate else (side, None)
+    own = OwnState(position=np.zeros(2), heading=phi, speed=V, goal=goal, turn_rate=0.1 * side)
+    memory = (side, None)  # the side committed to at the previous decision
     w = _world(pos, vel, sigma)
     law = dict(recognition_range_intruder=1000.0)
     plain = DGC(squeeze="nearest", **law).command(own, w, memory).record
@@ -84,6 +82,10 @@ def test_the_margin_given_up_is_the_least_that_frees_the_committed_side(case, by
     assume(np.all(np.hypot(pos[:, 0], pos[:, 1]) > rp0 + 1.0))  # outside every band radius: cones only
     kept = DGC(squeeze_keep_side=True, **law).command(own, w, memory).record
     default = DGC(**law).command(own, w, memory).record
+    # with no side committed (no memory), the turn in progress commits to nothing: the rule without it
+    a = DGC(squeeze_keep_side=True, **law).command(own, w, None).record
+    b = DGC(**law).command(own, w, None).record
+    assert (a.given_up, a.target, a.psi_d) == (b.given_up, b.target, b.psi_d)
     ref = _least_on_side(pos, vel, rp0, phi, side)
     if ref is None:  # no margin frees that side: the rule without it
         assert kept.given_up == default.given_up and kept.target == default.target

@@ -1174,10 +1174,9 @@ def unpack(packed):
  CFG_SQUEEZE, CFG_LOOKAHEAD, CFG_KINEMATIC, CFG_LEAD, CFG_ACCEL, CFG_ROLLOUT, CFG_PLAG, CFG_TURN_RC,
  CFG_JOINT_RC, CFG_SQUEEZE_SIDE) = range(21)
 CFG_SIZE = 21
-# CFG_SQUEEZE_SIDE: 1 the squeeze rule keeps the side committed to (the previous decision's side, else
-# the sign of the own turn rate state[6]): the least margin that frees a heading reached by turning that
-# way by less than pi, another opening only when none can (docs/dynamics.md, "Two intruders at once");
-# 0 the least margin that frees any heading.
+# CFG_SQUEEZE_SIDE: 1 the squeeze rule keeps the side committed to (the previous decision's side): the
+# least margin that frees a heading reached by turning that way by less than pi, another opening only
+# when none can (docs/dynamics.md, "Two intruders at once"); 0 the least margin that frees any heading.
 # CFG_JOINT_RC: 1 joint recognition (with CFG_TURN_RC): the closing intruders that, with the recognised
 # ones, would leave no clearing turn after one more decision (CFG_DT) are recognised too
 # (`joint_recognition`); 0 each intruder by its own range.
@@ -1372,10 +1371,8 @@ def _decide(state, poly_x, poly_y, poly_off, poly_rc, int_pos, int_vel, int_s, c
                                          0.0, b_s, b_l, b_o, nb_int, o_Rb, o_clear, o_inside, o_ahead, o_ta, o_tb, r_kin, a_kin, r0_kin)
         else:
             if cfg[CFG_SQUEEZE_SIDE] > 0.5:
-                # keep the side committed to: the previous side, else the turn in progress
+                # keep the side committed to: the previous decision's (none after a 'clear' one)
                 keep = prev_side
-                if keep == NO_SIDE and state.shape[0] > 6 and state[6] != 0.0:
-                    keep = LEFT if state[6] > 0.0 else RIGHT
                 if keep != NO_SIDE and _frees_side(y_s, y_l, y_o, phi, keep):
                     forced = keep  # some margin frees a heading on that side: the least such
             lo = 0.0

@@ -326,7 +326,7 @@ class DGC(LawBase):
     squeeze_keep_side : bool
         With ``squeeze='keep-zones'``: when every heading is blocked, give up the least intruder margin
         that frees a heading reached by turning less than pi towards the side committed to (the
-        previous decision's side, else the sign of ``OwnState.turn_rate``), and steer to the edge on
+        previous decision's side, the commitment's memory), and steer to the edge on
         that side of the blocked component holding the current heading; the least margin freeing any
         heading (the rule without it) only when no margin frees one on that side, or with no side
         committed. No parameter. False (the default) is the squeeze rule of docs/algorithm.md. In the
