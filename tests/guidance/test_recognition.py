@@ -208,6 +208,11 @@ def test_joint_recognition_fires_at_the_latest_start_of_a_brute_force_search(V, 
         tc.append(t_meet)
     s_pair = _latest_start(V, r_max, a, R0, P, W, min(tc))
     assume(s_pair is not None and s_pair > 1.0)
+    # the reference resolves headings to 1 deg: where the last free headings are a sliver narrower than that, its
+    # feasibility flickers with the start time and the bisection's answer is not the latest start; such cases
+    # (e.g. both intruders abeam at +-0.75 R0, meeting together) say nothing of the kernel and are left out
+    assume(not any(_brute_feasible(s_pair + d, V, r_max, a, R0, P, W) for d in (0.1, 0.3, 0.6, 1.0, 1.5)))
+    assume(all(_brute_feasible(s_pair - d, V, r_max, a, R0, P, W) for d in (0.1, 0.3, 0.6)))
     step = 0.1
     assert not _joint_at(s_pair - step - 0.2, step, V, r_max, a, R0, P, W).any()
     assert _joint_at(s_pair - step + 0.2, step, V, r_max, a, R0, P, W).all()
