@@ -176,22 +176,20 @@ def filter_lag(d):
     return p.sensor.time_constant(p.dt)
 
 
+# the model suffixes that switch a DGC option on
+SWITCHES = (("+turnrc", "turn_recognition"), ("+joint", "joint_recognition"), ("+keep", "squeeze_keep_side"),
+            ("+kin", "kinematic_bands"))
+
+
 def overrides(model, V, aircraft=None, lag=0.0):
     """DGC's parameters of a row's model at airspeed ``V`` (None: as built); ``lag`` the '+lag' rows'
     perception_lag (s)."""
     o = {}
     if "+lag" in model and lag > 0.0:
         o["perception_lag"] = lag
-    if "+turnrc" in model:
-        o["turn_recognition"] = True
-    if "+joint" in model:
-        o["joint_recognition"] = True
-    if "+keep" in model:
-        o["squeeze_keep_side"] = True
+    o.update({key: True for suffix, key in SWITCHES if suffix in model})
     if "+lead" in model:
         o["lead_time"] = LEAD
-    if "+kin" in model:
-        o["kinematic_bands"] = True
     if "+rollid" in model:
         o["turn_accel_limit"] = identified_roll_in(aircraft, V)
     elif "+roll" in model and "+rollout" not in model:
